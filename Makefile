@@ -1,0 +1,24 @@
+# Two commands do all the set-up on a fresh machine with Python >= 3.11:
+#   make repro   builds .venv if missing, then rebuilds every figure (dvc repro)
+#   make test    builds .venv if missing, then runs the whole test suite
+PYTHON ?= python3
+VENV := .venv
+BIN := $(CURDIR)/$(VENV)/bin
+export DVC_NO_ANALYTICS := 1
+export RERUN_TELEMETRY := 0
+
+.PHONY: repro test bench clean-cache
+
+$(VENV)/.installed: pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e '.[test]'
+	touch $@
+
+repro: $(VENV)/.installed
+	PATH="$(BIN):$$PATH" $(BIN)/latent run blocking --agent dyna-q --alpha 1.0 --planning-steps 10 --switch-step 1000 --runs 100
+
+test: $(VENV)/.installed
+	PATH="$(BIN):$$PATH" $(BIN)/python -m pytest
+
+bench: $(VENV)/.installed
+	PATH="$(BIN):$$PATH" $(BIN)/python benchmarks/throughput.py

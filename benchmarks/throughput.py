@@ -1,0 +1,50 @@
+"""Q-updates per second for each agent on the blocking maze, k = 0, 10, 50, on 1 core and all cores.
+
+One real update and each planning update count one. Compilation is excluded (a warm-up run first).
+Target (issue "latent core"): at least 30 million updates/s per core for Dyna-Q with k = 10.
+
+    python benchmarks/throughput.py [--runs R] [--steps N]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+from latent.agents import AgentParams
+from latent.simulate import RunConfig, default_workers, simulate
+
+
+def measure(agent: str, k: int, workers: int, runs: int, steps: int) -> tuple[float, float]:
+    """(Q-updates per second, real steps per second) over all runs, wall clock."""
+    params = AgentParams(alpha=1.0, gamma=0.95, epsilon=0.1, planning_steps=k, kappa=1e-4, theta=1e-4)
+    config = RunConfig(maze="blocking", agent=agent, params=params, steps=steps, switch_step=steps // 3,
+                       runs=runs, seed=0)
+    simulate(RunConfig(**{**config.__dict__, "runs": 1, "steps": 100, "switch_step": 50}), workers=1)  # warm
+    t0 = time.perf_counter()
+    result = simulate(config, workers=workers)
+    wall = time.perf_counter() - t0
+    return int(result.updates.sum()) / wall, runs * steps / wall
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--runs", type=int, default=8)
+    parser.add_argument("--steps", type=int, default=200_000)
+    args = parser.parse_args()
+    cores = default_workers()
+    print(f"blocking maze, {args.runs} runs x {args.steps} steps, switch at {args.steps // 3}; {cores} cores")
+    print("Q-updates per second (millions); prioritized sweeping updates only what its queue holds, so its")
+    print("real steps per second are shown too")
+    print(f"{'agent':22s} {'k':>3s} {'1 core':>8s} {f'{cores} cores':>8s} {'per core':>9s} {'steps/s 1 core':>15s}")
+    for agent in ("q-learning", "dyna-q", "dyna-q+", "prioritized-sweeping"):
+        for k in ((0,) if agent == "q-learning" else (0, 10, 50)):
+            if agent == "prioritized-sweeping" and k == 0:
+                continue
+            one, steps_one = measure(agent, k, 1, args.runs, args.steps)
+            many, _ = measure(agent, k, cores, args.runs, args.steps)
+            print(f"{agent:22s} {k:3d} {one / 1e6:8.1f} {many / 1e6:8.1f} {many / cores / 1e6:9.1f} {steps_one / 1e6:13.1f} M")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,105 @@
+"""The agents and their parameters, with range checks.
+
+- ``q-learning``: Watkins's one-step tabular Q-learning (Sutton & Barto 2018, section 6.5,
+  page 131), epsilon-greedy with ties among maximal actions broken uniformly at random.
+- ``dyna-q``: tabular Dyna-Q (section 8.2, page 164): the direct Q-update, a deterministic
+  last-seen model update, then ``planning_steps`` (k) Q-updates on (s, a) pairs drawn uniformly
+  from those observed so far. With k = 0 it is Q-learning by construction.
+- ``dyna-q+``: Dyna-Q with the exploration bonus ``kappa * sqrt(tau)`` added to the modelled reward
+  in planning only (section 8.3, page 168), never in real updates or action choice. ``tau`` counts
+  real steps since the pair was last tried, on a global clock that never resets. As the book's
+  footnote allows, the untried actions of a visited state enter the model as leading back to the
+  same state with reward 0, last tried at time 0 (as in the common reference implementation,
+  ShangtongZhang/reinforcement-learning-an-introduction ``TimeModel``); timing them from the first
+  visit instead weakens Dyna-Q+ markedly, so we do not.
+- ``prioritized-sweeping``: section 8.4 (page 170), the book's boxed algorithm for a deterministic
+  environment: the real transition enters a priority queue when its priority
+  ``|R + gamma max Q(S') - Q(S, A)|`` exceeds ``theta``; then up to ``planning_steps`` (n) pairs are
+  popped and updated, each queueing its model predecessors whose priority exceeds ``theta``. A pair
+  already queued keeps the higher of its two priorities. As in the book, there is no separate
+  direct update: every Q-update comes off the queue.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, fields
+
+from latent.errors import ConfigError
+
+AGENTS: tuple[str, ...] = ("q-learning", "dyna-q", "dyna-q+", "prioritized-sweeping")
+AGENT_CODES: dict[str, int] = {name: i for i, name in enumerate(AGENTS)}
+
+# Which parameters each agent reads; the others are dropped from its canonical config, so changing
+# kappa never invalidates a cached Q-learning result.
+RELEVANT: dict[str, tuple[str, ...]] = {
+    "q-learning": ("alpha", "gamma", "epsilon"),
+    "dyna-q": ("alpha", "gamma", "epsilon", "planning_steps"),
+    "dyna-q+": ("alpha", "gamma", "epsilon", "planning_steps", "kappa"),
+    "prioritized-sweeping": ("alpha", "gamma", "epsilon", "planning_steps", "theta"),
+}
+
+
+@dataclass(frozen=True)
+class AgentParams:
+    """Learning parameters. Defaults are Sutton & Barto's Figure 8.2 settings."""
+
+    alpha: float = 0.1
+    gamma: float = 0.95
+    epsilon: float = 0.1
+    planning_steps: int = 0
+    kappa: float = 1e-3
+    theta: float = 1e-4
+
+    def validate(self, agent: str, prefix: str = "") -> None:
+        """Raise ConfigError naming the parameter (after ``prefix``, e.g. ``"exp.params."``)."""
+        if agent not in AGENTS:
+            raise ConfigError(f"{prefix}agent: unknown agent {agent!r} (expected one of {', '.join(AGENTS)})")
+        checks = {
+            "alpha": (0.0 < self.alpha <= 1.0, "must be in (0, 1]"),
+            "gamma": (0.0 <= self.gamma <= 1.0, "must be in [0, 1]"),
+            "epsilon": (0.0 <= self.epsilon <= 1.0, "must be in [0, 1]"),
+            "planning_steps": (0 <= self.planning_steps <= 100_000, "must be an integer in [0, 100000]"),
+            "kappa": (0.0 <= self.kappa < math.inf, "must be >= 0 and finite"),
+            "theta": (0.0 <= self.theta < math.inf, "must be >= 0 and finite"),
+        }
+        for name, (ok, rule) in checks.items():
+            value = getattr(self, name)
+            if isinstance(value, float) and math.isnan(value):
+                ok = False
+            if not ok:
+                raise ConfigError(f"{prefix}{name}: {value!r} {rule}")
+        if agent == "q-learning" and self.planning_steps != 0:
+            raise ConfigError(f"{prefix}planning_steps: q-learning does no planning (got {self.planning_steps}; use dyna-q)")
+        if agent == "prioritized-sweeping" and self.planning_steps < 1:
+            raise ConfigError(f"{prefix}planning_steps: prioritized-sweeping needs at least 1 update per step")
+
+    def relevant(self, agent: str) -> dict[str, float | int]:
+        """Only the parameters ``agent`` reads, as a plain dict (for configs and hashing)."""
+        values = asdict(self)
+        return {k: values[k] for k in RELEVANT[agent]}
+
+    @classmethod
+    def from_mapping(cls, agent: str, values: dict, prefix: str = "") -> "AgentParams":
+        """Build from a config mapping; unknown or inapplicable keys are errors, not ignored."""
+        if agent not in AGENTS:
+            raise ConfigError(f"{prefix}agent: unknown agent {agent!r} (expected one of {', '.join(AGENTS)})")
+        known = {f.name for f in fields(cls)}
+        for key in values:
+            if key not in known:
+                raise ConfigError(f"{prefix}{key}: unknown parameter (expected one of {', '.join(sorted(known))})")
+            if agent in RELEVANT and key not in RELEVANT[agent]:
+                raise ConfigError(f"{prefix}{key}: not a parameter of {agent} (it reads {', '.join(RELEVANT[agent])})")
+        kwargs = {}
+        for f in fields(cls):
+            if f.name not in values:
+                continue
+            value = values[f.name]
+            want_int = f.name == "planning_steps"
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or (want_int and not float(value).is_integer()):
+                kind = "an integer" if want_int else "a number"
+                raise ConfigError(f"{prefix}{f.name}: {value!r} is not {kind}")
+            kwargs[f.name] = int(value) if want_int else float(value)
+        params = cls(**kwargs)
+        params.validate(agent, prefix)
+        return params

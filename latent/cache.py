@@ -1,0 +1,146 @@
+"""Results cache: a content-addressed store of :class:`RunResult` arrays.
+
+Key: SHA-256 of the canonical config (sorted keys, numbers normalised to float or int, only the
+parameters the agent reads), the SHA-256 of the maze's map text, and the code version (a hash of
+the source of every module a result depends on). It lives outside DVC's outputs, so ``latent run``
+and the pipeline share entries, and DVC deleting a stage's outputs never empties it.
+
+Location: ``$LATENT_CACHE_DIR``, else ``$XDG_CACHE_HOME/latent``, else ``~/.cache/latent``.
+
+An entry is one file: a magic line, the SHA-256 of the payload, then an ``.npz`` payload. It is
+written to a temporary file in the same folder and renamed into place, so a killed run leaves no
+entry, only a stray temporary file that is never read. On read the checksum is verified; an entry
+that fails (truncated, corrupt, unreadable) is deleted and recomputed, never used as data.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import json
+import os
+import sys
+import tempfile
+from collections.abc import Callable
+from functools import lru_cache
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+import latent
+from latent.simulate import RunConfig, RunResult, simulate, world_for
+
+MAGIC = b"latent-cache v1\n"
+_ARRAYS = ("states", "actions", "rewards", "next_states", "episodes", "lengths", "n_episodes", "updates", "q_final")
+_CODE_MODULES = ("agents", "grid", "kernel", "mazes", "simulate", "world", "cache")
+
+
+def cache_dir() -> Path:
+    if os.environ.get("LATENT_CACHE_DIR"):
+        return Path(os.environ["LATENT_CACHE_DIR"])
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(base) / "latent"
+
+
+@lru_cache(maxsize=1)
+def code_version() -> str:
+    """Package version plus a hash of the source of every module a result depends on."""
+    h = hashlib.sha256(latent.__version__.encode())
+    for name in _CODE_MODULES:
+        h.update((resources.files("latent") / f"{name}.py").read_bytes())
+    return f"{latent.__version__}+{h.hexdigest()[:16]}"
+
+
+def canonical_json(data) -> str:
+    def norm(x):
+        if isinstance(x, dict):
+            return {str(k): norm(v) for k, v in x.items()}
+        if isinstance(x, (list, tuple)):
+            return [norm(v) for v in x]
+        if isinstance(x, bool) or x is None or isinstance(x, str):
+            return x
+        if isinstance(x, (int, np.integer)):
+            return int(x)
+        if isinstance(x, (float, np.floating)):
+            return int(x) if float(x).is_integer() else float(x)
+        raise TypeError(f"cannot canonicalise {type(x).__name__}")
+
+    return json.dumps(norm(data), sort_keys=True, separators=(",", ":"), allow_nan=False)
+
+
+def config_key(config: RunConfig) -> str:
+    world = world_for(config)
+    maze_digest = hashlib.sha256(
+        world.maze.walls.tobytes() + np.array([world.maze.rows, world.maze.cols, world.maze.start, world.maze.goal]).tobytes()
+    ).hexdigest()
+    payload = {"config": config.canonical(), "maze_sha256": maze_digest, "code": code_version()}
+    return hashlib.sha256(canonical_json(payload).encode()).hexdigest()
+
+
+def _path(key: str, root: Path) -> Path:
+    return root / key[:2] / f"{key}.npz"
+
+
+def save(result: RunResult, root: Path | None = None) -> Path:
+    root = root or cache_dir()
+    key = config_key(result.config)
+    path = _path(key, root)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    buf = io.BytesIO()
+    np.savez(buf, seconds=np.float64(result.seconds), **{name: getattr(result, name) for name in _ARRAYS})
+    payload = buf.getvalue()
+    digest = hashlib.sha256(payload).hexdigest().encode() + b"\n"
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".tmp-", suffix=".npz")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(MAGIC + digest + payload)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+def load(config: RunConfig, root: Path | None = None) -> RunResult | None:
+    """The cached result of ``config``, or None on a miss or a corrupt entry (which is deleted)."""
+    path = _path(config_key(config), root or cache_dir())
+    try:
+        blob = path.read_bytes()
+    except FileNotFoundError:
+        return None
+    try:
+        if not blob.startswith(MAGIC):
+            raise ValueError("bad magic")
+        digest, payload = blob[len(MAGIC) : len(MAGIC) + 65], blob[len(MAGIC) + 65 :]
+        if hashlib.sha256(payload).hexdigest().encode() + b"\n" != digest:
+            raise ValueError("checksum mismatch")
+        with np.load(io.BytesIO(payload), allow_pickle=False) as data:
+            arrays = {name: data[name] for name in _ARRAYS}
+            seconds = float(data["seconds"])
+    except Exception as exc:  # any unreadable entry is a miss, never data
+        print(f"latent: cache entry {path} is corrupt ({exc}); recomputing", file=sys.stderr)
+        path.unlink(missing_ok=True)
+        return None
+    return RunResult(config=config, seconds=seconds, **arrays)
+
+
+def cached_simulate(
+    config: RunConfig,
+    *,
+    root: Path | None = None,
+    progress: Callable[[int], None] | None = None,
+    use_cache: bool = True,
+) -> tuple[RunResult, bool]:
+    """``(result, hit)``: the cached result, or a fresh simulation stored before it is returned."""
+    config.validate()
+    if use_cache:
+        hit = load(config, root)
+        if hit is not None:
+            return hit, True
+    result = simulate(config, progress=progress)
+    if use_cache:
+        save(result, root)
+    return result, False

@@ -1,0 +1,195 @@
+"""``latent``: run, list, draw and record mazes from the command line.
+
+Every bad input (unknown maze, malformed map, parameter out of range) prints one line
+``latent: error: ...`` and exits with status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+
+import numpy as np
+
+from latent.agents import AGENTS, AgentParams
+from latent.errors import LatentError
+from latent.mazes import builtin_names, load_maze
+from latent.world import build_world
+
+EXIT_USAGE = 2
+PLANNING_DEFAULT = 10
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):  # one line, no usage dump
+        print(f"latent: error: {message}", file=sys.stderr)
+        raise SystemExit(EXIT_USAGE)
+
+
+def _add_run_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("maze", help="a built-in maze name (see `latent mazes`) or a map file path")
+    p.add_argument("--agent", required=True, choices=AGENTS)
+    length = p.add_mutually_exclusive_group()
+    length.add_argument("--steps", type=int, help="run for this many steps (default 3000)")
+    length.add_argument("--episodes", type=int, help="run for this many episodes")
+    p.add_argument("--runs", type=int, default=1)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--alpha", type=float, default=0.1)
+    p.add_argument("--gamma", type=float, default=0.95)
+    p.add_argument("--epsilon", type=float, default=0.1)
+    p.add_argument("--planning-steps", type=int, default=None,
+                   help=f"k (n for prioritized sweeping); default {PLANNING_DEFAULT}; not for q-learning")
+    p.add_argument("--kappa", type=float, default=None, help="Dyna-Q+ bonus weight (default 1e-3)")
+    p.add_argument("--theta", type=float, default=None, help="prioritized-sweeping threshold (default 1e-4)")
+    p.add_argument("--slip", type=float, default=0.0, help="probability that a move goes another way")
+    p.add_argument("--switch-step", type=int, default=None, help="the maze changes after this many steps")
+    p.add_argument("--max-episode-steps", type=int, default=None, help="cap on an episode's length")
+
+
+def config_from_args(args: argparse.Namespace):
+    from latent.simulate import RunConfig
+
+    values = {"alpha": args.alpha, "gamma": args.gamma, "epsilon": args.epsilon}
+    if args.agent != "q-learning":
+        values["planning_steps"] = PLANNING_DEFAULT
+    # Options the user gave go through as given, so one the agent does not read is an error.
+    given = {"planning_steps": args.planning_steps, "kappa": args.kappa, "theta": args.theta}
+    values.update({key: v for key, v in given.items() if v is not None})
+    params = AgentParams.from_mapping(args.agent, values, prefix="--")
+    steps = args.steps if args.steps is not None or args.episodes is not None else 3000
+    load_maze(args.maze)  # a bad map fails here, with its own line and column
+    config = RunConfig(maze=args.maze, agent=args.agent, params=params, steps=steps, episodes=args.episodes,
+                       switch_step=args.switch_step, slip=args.slip, max_episode_steps=args.max_episode_steps,
+                       runs=args.runs, seed=args.seed)
+    config.validate(prefix="--")
+    return config
+
+
+def summary(result, hit: bool) -> dict:
+    config = result.config
+    cumulative = result.cumulative_reward()
+    # Runs of an episode protocol end at different steps: carry each run's total on flat.
+    for r in range(result.runs):
+        cumulative[r, result.lengths[r]:] = cumulative[r, result.lengths[r] - 1]
+    lengths = result.episode_lengths()
+    with np.errstate(invalid="ignore"):
+        episode_means = np.nanmean(lengths, axis=0) if lengths.size else np.array([])
+    return {
+        "maze": config.maze,
+        "agent": config.agent,
+        "runs": config.runs,
+        "seed": config.seed,
+        "steps": int(result.lengths.max()),
+        "episodes": float(result.n_episodes.mean()),
+        "switch_step": config.switch_step,
+        "slip": config.slip,
+        "params": config.params.relevant(config.agent),
+        "cumulative_reward": [round(float(x), 10) for x in cumulative.mean(axis=0)],
+        "episode_lengths": [round(float(x), 10) for x in episode_means],
+        "updates": int(result.updates.sum()),
+        "seconds": round(float(result.seconds), 6),
+        "cached": hit,
+    }
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    from latent.cache import cached_simulate
+    from latent.progress import run_progress
+
+    config = config_from_args(args)
+    with run_progress(config.runs, f"{config.agent} on {config.maze}") as progress:
+        result, hit = cached_simulate(config, progress=progress, use_cache=not args.no_cache)
+    out = summary(result, hit)
+    if args.json:
+        print(json.dumps(out))
+        return 0
+    world = build_world(load_maze(config.maze))
+    print(f"{out['agent']} on {out['maze']}: {out['runs']} run(s), {out['steps']} steps, "
+          f"{out['episodes']:.1f} episodes on average")
+    print(f"  params: {', '.join(f'{k}={v}' for k, v in out['params'].items())}")
+    print(f"  cumulative reward at the end: {out['cumulative_reward'][-1]:.2f} (mean over runs)")
+    if out["episode_lengths"]:
+        lens = out["episode_lengths"]
+        print(f"  episode length: first {lens[0]:.1f}, last {lens[-1]:.1f}; shortest path "
+              f"{world.shortest_path_length(0)}" + (f" -> {world.shortest_path_length(1)} after the switch" if config.switch_step else ""))
+    rate = out["updates"] / out["seconds"] / 1e6 if out["seconds"] > 0 else float("nan")
+    print(f"  {out['updates']} Q-updates in {out['seconds']:.3f} s ({rate:.1f} M/s)" + (" [cached]" if hit else ""))
+    return 0
+
+
+def cmd_mazes(args: argparse.Namespace) -> int:
+    for name in builtin_names():
+        maze = load_maze(name)
+        world = build_world(maze)
+        path = f"{world.shortest_path_length(0)}" + (f" -> {world.shortest_path_length(1)}" if maze.changes else "")
+        first = maze.header.splitlines()[0].split(":", 1)[-1].strip() if maze.header else ""
+        print(f"{name:15s} {maze.rows:>2d}x{maze.cols:<3d} shortest path {path:8s} {first}")
+    return 0
+
+
+def cmd_show(args: argparse.Namespace) -> int:
+    maze = load_maze(args.maze)
+    world = build_world(maze)
+    phases = (0, 1) if maze.changes else (0,)
+    for phase in phases:
+        if maze.changes:
+            print("before the switch:" if phase == 0 else "after the switch:")
+        on_path = world.shortest_path_mask(phase)
+        for r, line in enumerate(maze.lines(phase)):
+            row = "".join(
+                "*" if ch == "." and on_path[r * maze.cols + c] else ch for c, ch in enumerate(line)
+            )
+            print("  " + " ".join(row))
+        print(f"  shortest path: {world.shortest_path_length(phase)} steps (* marks cells on a shortest path)")
+    if maze.header:
+        print("\n".join("; " + h for h in maze.header.splitlines()))
+    return 0
+
+
+def cmd_record(args: argparse.Namespace) -> int:
+    from latent.recording import record_single
+
+    config = config_from_args(args)
+    path = record_single(config, args.output, snapshot_every=args.snapshot_every, spawn=args.spawn)
+    print(f"wrote {path}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="latent", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    run = sub.add_parser("run", help="simulate an agent in a maze and summarise")
+    _add_run_options(run)
+    run.add_argument("--json", action="store_true", help="print one JSON object")
+    run.add_argument("--no-cache", action="store_true", help="neither read nor write the results cache")
+    run.set_defaults(func=cmd_run)
+    sub.add_parser("mazes", help="list the built-in mazes").set_defaults(func=cmd_mazes)
+    show = sub.add_parser("show", help="draw a maze with its shortest path length(s)")
+    show.add_argument("maze")
+    show.set_defaults(func=cmd_show)
+    record = sub.add_parser("record", help="write a Rerun recording of one run")
+    _add_run_options(record)
+    record.add_argument("-o", "--output", required=True, help="the .rrd file to write")
+    record.add_argument("--snapshot-every", type=int, default=1, help="log Q every this many steps")
+    record.add_argument("--spawn", action="store_true", help="also stream to a live viewer if one can start")
+    record.set_defaults(func=cmd_record)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except LatentError as exc:
+        message = str(exc)
+        if message.startswith("--"):  # config keys are spelt as the options that set them
+            key, _, rest = message.partition(":")
+            message = key.replace("_", "-") + ":" + rest
+        print(f"latent: error: {message}", file=sys.stderr)
+        return EXIT_USAGE
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,13 @@
+"""User-facing errors: one line that names the problem and where; the CLI exits 2 on them."""
+
+
+class LatentError(Exception):
+    """A problem with the user's input (maze file, parameters, config). Printed as one line."""
+
+
+class MazeError(LatentError):
+    """A malformed or unsolvable maze, located as ``file:line:col: problem``."""
+
+
+class ConfigError(LatentError):
+    """A parameter or config key out of range or missing, located by its key."""

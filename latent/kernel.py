@@ -1,0 +1,330 @@
+"""The compiled simulation core: one numba kernel runs one run of any agent.
+
+The kernel is a direct transcription of the boxed algorithms it names (Sutton & Barto 2018:
+Q-learning p. 131, Tabular Dyna-Q p. 164, Dyna-Q+ p. 168, Prioritized sweeping p. 170) over the
+transition tables of :mod:`latent.world`. It returns raw per-step arrays and never averages.
+
+Random draws come only from the three ``numpy.random.Generator`` objects passed in (acting,
+planning, slip). Uniform integers are drawn as ``floor(u * n)`` from ``u = rng.random()``: numba's
+``Generator.integers`` costs about 40 ns a draw against 2.5 ns, and the bias of the floor is
+below ``n / 2**53``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+Q_LEARNING, DYNA_Q, DYNA_Q_PLUS, PRIORITIZED_SWEEPING = 0, 1, 2, 3
+NEVER = np.iinfo(np.int64).max
+
+
+@njit(nogil=True, cache=True, inline="always")
+def _max4(q, s):
+    m = q[s, 0]
+    for b in range(1, 4):
+        if q[s, b] > m:
+            m = q[s, b]
+    return m
+
+
+@njit(nogil=True, cache=True, inline="always")
+def _epsilon_greedy(q, s, epsilon, rng):
+    if epsilon > 0.0 and rng.random() < epsilon:
+        return int(rng.random() * 4.0)
+    m = _max4(q, s)
+    ties = 0
+    for b in range(4):
+        if q[s, b] == m:
+            ties += 1
+    if ties == 1:
+        for b in range(4):
+            if q[s, b] == m:
+                return b
+    pick = int(rng.random() * ties)
+    for b in range(4):
+        if q[s, b] == m:
+            if pick == 0:
+                return b
+            pick -= 1
+    return 3
+
+
+@njit(nogil=True, cache=True)
+def _heap_push(heap, pos, pri, size, pair, priority):
+    """Insert into an indexed max-heap, or raise the priority of a pair already queued."""
+    if pos[pair] >= 0:
+        if priority <= pri[pair]:
+            return size
+        i = pos[pair]
+    else:
+        i = size
+        size += 1
+    pri[pair] = priority
+    while i > 0:
+        parent = (i - 1) >> 1
+        if pri[heap[parent]] >= priority:
+            break
+        heap[i] = heap[parent]
+        pos[heap[i]] = i
+        i = parent
+    heap[i] = pair
+    pos[pair] = i
+    return size
+
+
+@njit(nogil=True, cache=True)
+def _heap_pop(heap, pos, pri, size):
+    top = heap[0]
+    pos[top] = -1
+    size -= 1
+    if size > 0:
+        last = heap[size]
+        p = pri[last]
+        i = 0
+        while True:
+            child = 2 * i + 1
+            if child >= size:
+                break
+            if child + 1 < size and pri[heap[child + 1]] > pri[heap[child]]:
+                child += 1
+            if pri[heap[child]] <= p:
+                break
+            heap[i] = heap[child]
+            pos[heap[i]] = i
+            i = child
+        heap[i] = last
+        pos[last] = i
+    return top, size
+
+
+@njit(nogil=True, cache=True)
+def _grow(a, n):
+    out = np.empty(max(2 * a.shape[0], n), dtype=a.dtype)
+    out[: a.shape[0]] = a
+    return out
+
+
+@njit(nogil=True, cache=True)
+def _grow3(a, n):
+    out = np.empty((max(2 * a.shape[0], n), a.shape[1], a.shape[2]), dtype=a.dtype)
+    out[: a.shape[0]] = a
+    return out
+
+
+# Indices into the int64 ``counters`` array that carries a run's scalar state between chunks.
+T, EPISODE, IN_EPISODE, POSITION, UPDATES, N_OBSERVED, HEAP_SIZE, N_SNAPS = range(8)
+
+
+@njit(nogil=True, cache=True)
+def _steps(
+    kind, next_state, neighbours, start, goal,
+    alpha, gamma, epsilon, planning_steps, kappa, theta, slip,
+    limit, max_episodes, switch_step, max_episode_steps, reward_from_episode, snapshot_every,
+    q, act_rng, plan_rng, slip_rng,
+    states, actions, rewards, nexts, episodes, snapshots, snapshot_steps,
+    seen, model_next, model_reward, model_terminal, last_tried, observed, visited,
+    heap, heap_pos, heap_pri, counters,
+):
+    """Advance a run until step ``limit`` or ``max_episodes`` episodes; all state lives in arrays.
+
+    Kept apart from the buffer growth in :func:`run_kernel`: reassigning arrays inside this loop
+    would cost about 100 ns a step.
+    """
+    t = counters[T]
+    episode = counters[EPISODE]
+    in_episode = counters[IN_EPISODE]
+    s = counters[POSITION]
+    updates = counters[UPDATES]
+    n_observed = counters[N_OBSERVED]
+    heap_size = counters[HEAP_SIZE]
+    n_snaps = counters[N_SNAPS]
+    while t < limit and (max_episodes <= 0 or episode < max_episodes):
+        t += 1
+        phase = 1 if (switch_step > 0 and t > switch_step) else 0
+        a = _epsilon_greedy(q, s, epsilon, act_rng)
+        move = a
+        if slip > 0.0 and slip_rng.random() < slip:
+            other = int(slip_rng.random() * 3.0)
+            move = other if other < a else other + 1
+        s2 = next_state[phase, s, move]
+        terminal = s2 == goal
+        r = 1.0 if (terminal and episode >= reward_from_episode) else 0.0
+
+        i = t - 1
+        states[i] = s
+        actions[i] = a
+        rewards[i] = np.int8(r)
+        nexts[i] = s2
+        episodes[i] = episode
+
+        pair = s * 4 + a
+        if kind != PRIORITIZED_SWEEPING:
+            target = r if terminal else r + gamma * _max4(q, s2)
+            q[s, a] += alpha * (target - q[s, a])
+            updates += 1
+        if kind != Q_LEARNING:
+            if kind == DYNA_Q_PLUS and not visited[s]:
+                # Book footnote: untried actions of a visited state lead back to it with reward 0.
+                for b in range(4):
+                    other_pair = s * 4 + b
+                    if not seen[other_pair]:
+                        seen[other_pair] = True
+                        model_next[other_pair] = s
+                        model_reward[other_pair] = 0.0
+                        model_terminal[other_pair] = False
+                        last_tried[other_pair] = 0
+                        observed[n_observed] = other_pair
+                        n_observed += 1
+            visited[s] = True
+            if not seen[pair]:
+                seen[pair] = True
+                observed[n_observed] = pair
+                n_observed += 1
+            model_next[pair] = s2
+            model_reward[pair] = r
+            model_terminal[pair] = terminal
+            last_tried[pair] = t
+
+        if kind == DYNA_Q or kind == DYNA_Q_PLUS:
+            for _ in range(planning_steps):
+                p = observed[int(plan_rng.random() * n_observed)]
+                ps = p >> 2
+                pa = p & 3
+                pr = model_reward[p]
+                if kind == DYNA_Q_PLUS:
+                    pr += kappa * np.sqrt(float(t - last_tried[p]))
+                ptarget = pr if model_terminal[p] else pr + gamma * _max4(q, model_next[p])
+                q[ps, pa] += alpha * (ptarget - q[ps, pa])
+                updates += 1
+        elif kind == PRIORITIZED_SWEEPING:
+            target = r if terminal else r + gamma * _max4(q, s2)
+            priority = abs(target - q[s, a])
+            if priority > theta:
+                heap_size = _heap_push(heap, heap_pos, heap_pri, heap_size, pair, priority)
+            n = 0
+            while n < planning_steps and heap_size > 0:
+                p, heap_size = _heap_pop(heap, heap_pos, heap_pri, heap_size)
+                ps = p >> 2
+                pa = p & 3
+                ptarget = model_reward[p] if model_terminal[p] else model_reward[p] + gamma * _max4(q, model_next[p])
+                q[ps, pa] += alpha * (ptarget - q[ps, pa])
+                updates += 1
+                n += 1
+                value = _max4(q, ps)
+                for j in range(5):
+                    y = neighbours[ps, j]
+                    if y < 0:
+                        continue
+                    for b in range(4):
+                        pred = y * 4 + b
+                        if seen[pred] and model_next[pred] == ps:
+                            pt = model_reward[pred] if model_terminal[pred] else model_reward[pred] + gamma * value
+                            pp = abs(pt - q[y, b])
+                            if pp > theta:
+                                heap_size = _heap_push(heap, heap_pos, heap_pri, heap_size, pred, pp)
+
+        in_episode += 1
+        if terminal or (max_episode_steps > 0 and in_episode >= max_episode_steps):
+            episode += 1
+            in_episode = 0
+            s = start
+        else:
+            s = s2
+
+        if snapshot_every > 0 and t % snapshot_every == 0:
+            snapshots[n_snaps] = q
+            snapshot_steps[n_snaps] = t
+            n_snaps += 1
+
+    counters[T] = t
+    counters[EPISODE] = episode
+    counters[IN_EPISODE] = in_episode
+    counters[POSITION] = s
+    counters[UPDATES] = updates
+    counters[N_OBSERVED] = n_observed
+    counters[HEAP_SIZE] = heap_size
+    counters[N_SNAPS] = n_snaps
+
+
+@njit(nogil=True, cache=True)
+def run_kernel(
+    kind, next_state, neighbours, start, goal,
+    alpha, gamma, epsilon, planning_steps, kappa, theta, slip,
+    max_steps, max_episodes, switch_step, max_episode_steps, reward_from_episode,
+    snapshot_every, q,
+    act_rng, plan_rng, slip_rng,
+):
+    """Run one run in place on ``q`` (S x 4) and return its per-step arrays.
+
+    Stops after ``max_steps`` steps or ``max_episodes`` completed episodes (0 = no limit),
+    whichever comes first. Steps are 1-based; step t uses ``next_state[1]`` when
+    ``0 < switch_step < t``. An episode ends at the goal (terminal: no bootstrap) or, when
+    ``max_episode_steps > 0``, after that many steps (truncated: bootstrapped as usual); either way
+    the agent restarts at ``start``. Entering the goal pays 1 from the 0-based episode
+    ``reward_from_episode`` on, 0 before. With ``snapshot_every > 0`` a copy of ``q`` is kept
+    initially and after every ``snapshot_every``-th step.
+
+    Returns (states, actions, rewards, next_states, episodes, n_steps, n_episodes, updates,
+    snapshots, snapshot_steps, model_next, last_tried): the model's predicted next cell of each
+    (s, a) pair (-1 where the model has no entry) and the step at which each pair was last tried.
+    """
+    n_states = q.shape[0]
+    n_pairs = n_states * 4
+    cap = max_steps if max_episodes <= 0 else min(max_steps, 65536)
+    states = np.empty(cap, dtype=np.int32)
+    actions = np.empty(cap, dtype=np.int8)
+    rewards = np.empty(cap, dtype=np.int8)
+    nexts = np.empty(cap, dtype=np.int32)
+    episodes = np.empty(cap, dtype=np.int32)
+    n_snap_cap = cap // snapshot_every + 1 if snapshot_every > 0 else 1
+    snapshots = np.empty((n_snap_cap, n_states, 4), dtype=q.dtype)
+    snapshot_steps = np.empty(n_snap_cap, dtype=np.int64)
+    counters = np.zeros(8, dtype=np.int64)
+    counters[POSITION] = start
+    if snapshot_every > 0:
+        snapshots[0] = q
+        snapshot_steps[0] = 0
+        counters[N_SNAPS] = 1
+
+    # Model: last observed outcome of each (s, a); observed pairs listed in first-seen order.
+    seen = np.zeros(n_pairs, dtype=np.bool_)
+    model_next = np.empty(n_pairs, dtype=np.int32)
+    model_reward = np.zeros(n_pairs, dtype=np.float64)
+    model_terminal = np.zeros(n_pairs, dtype=np.bool_)
+    last_tried = np.zeros(n_pairs, dtype=np.int64)
+    observed = np.empty(n_pairs, dtype=np.int32)
+    visited = np.zeros(n_states, dtype=np.bool_)
+    # Prioritized sweeping's queue: an indexed max-heap over pairs.
+    heap = np.empty(n_pairs, dtype=np.int32)
+    heap_pos = np.full(n_pairs, -1, dtype=np.int64)
+    heap_pri = np.zeros(n_pairs, dtype=np.float64)
+
+    while True:
+        _steps(kind, next_state, neighbours, start, goal,
+               alpha, gamma, epsilon, planning_steps, kappa, theta, slip,
+               min(max_steps, states.shape[0]), max_episodes, switch_step, max_episode_steps,
+               reward_from_episode, snapshot_every,
+               q, act_rng, plan_rng, slip_rng,
+               states, actions, rewards, nexts, episodes, snapshots, snapshot_steps,
+               seen, model_next, model_reward, model_terminal, last_tried, observed, visited,
+               heap, heap_pos, heap_pri, counters)
+        t = counters[T]
+        if t >= max_steps or (max_episodes > 0 and counters[EPISODE] >= max_episodes):
+            break
+        # Buffers full: double them and carry on where the loop stopped.
+        states = _grow(states, t + 1)
+        actions = _grow(actions, t + 1)
+        rewards = _grow(rewards, t + 1)
+        nexts = _grow(nexts, t + 1)
+        episodes = _grow(episodes, t + 1)
+        if snapshot_every > 0:
+            snapshots = _grow3(snapshots, states.shape[0] // snapshot_every + 1)
+            snapshot_steps = _grow(snapshot_steps, states.shape[0] // snapshot_every + 1)
+
+    t = counters[T]
+    n_snaps = counters[N_SNAPS]
+    return (states[:t].copy(), actions[:t].copy(), rewards[:t].copy(), nexts[:t].copy(),
+            episodes[:t].copy(), t, counters[EPISODE], counters[UPDATES],
+            snapshots[:n_snaps].copy(), snapshot_steps[:n_snaps].copy(),
+            np.where(seen, model_next, -1), last_tried)

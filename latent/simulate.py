@@ -1,0 +1,262 @@
+"""One generic runner: a :class:`RunConfig` in, raw per-run per-step arrays (:class:`RunResult`) out.
+
+Seeding (reproducible by construction): ``SeedSequence(seed).spawn(runs)`` gives one child per run
+index; each child spawns three streams, for acting, planning and slip, each a ``PCG64``
+``Generator``. Run r therefore sees the same streams whatever the number of runs, the order in
+which runs are executed, the thread or the process; and every agent of an experiment sees the same
+streams in run r (common random numbers). Runs are spread over threads: the kernel releases the GIL.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import asdict, dataclass, field, replace
+from functools import lru_cache
+
+import numpy as np
+
+from latent.agents import AGENT_CODES, AgentParams
+from latent.errors import ConfigError
+from latent.kernel import run_kernel
+from latent.mazes import Maze, load_maze
+from latent.world import World, build_world
+
+DEFAULT_MAX_STEPS = 5_000_000  # safety cap per run for episode protocols
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    """Everything that determines a set of runs. Exactly one of ``steps`` / ``episodes``.
+
+    ``reward_from_episode`` is 1-based: entering the goal pays 1 from that episode on, 0 before
+    (1 = always rewarded, the usual setting; ``None`` = never rewarded). ``max_episode_steps`` caps
+    an episode (a trial of the latent-learning protocol); the capped episode counts as ended.
+    ``max_steps`` caps an episode protocol's total steps per run (a run that hits it has fewer
+    episodes than asked; the result says so).
+    """
+
+    maze: str
+    agent: str
+    params: AgentParams = field(default_factory=AgentParams)
+    steps: int | None = None
+    episodes: int | None = None
+    switch_step: int | None = None
+    slip: float = 0.0
+    max_episode_steps: int | None = None
+    max_steps: int | None = None
+    reward_from_episode: int | None = 1
+    runs: int = 1
+    seed: int = 0
+
+    def validate(self, prefix: str = "") -> None:
+        """Raise ConfigError naming the key (after ``prefix``) of the first bad value."""
+        self.params.validate(self.agent, prefix)
+
+        def need_int(name: str, value, low: int, high: float = math.inf, allow_none: bool = True) -> None:
+            if value is None and allow_none:
+                return
+            if isinstance(value, bool) or not isinstance(value, int) or not (low <= value <= high):
+                rng = f">= {low}" if high == math.inf else f"in [{low}, {int(high)}]"
+                raise ConfigError(f"{prefix}{name}: {value!r} must be an integer {rng}")
+
+        if (self.steps is None) == (self.episodes is None):
+            raise ConfigError(f"{prefix}steps: give exactly one of steps or episodes")
+        need_int("steps", self.steps, 1, 100_000_000)
+        need_int("episodes", self.episodes, 1, 10_000_000)
+        need_int("runs", self.runs, 1, 100_000, allow_none=False)
+        need_int("seed", self.seed, 0, 2**63 - 1, allow_none=False)
+        need_int("max_episode_steps", self.max_episode_steps, 1)
+        need_int("max_steps", self.max_steps, 1, 1_000_000_000)
+        need_int("reward_from_episode", self.reward_from_episode, 1)
+        if self.steps is not None:
+            need_int("switch_step", self.switch_step, 1, self.steps - 1 if self.steps > 1 else 0)
+            if self.max_steps is not None:
+                raise ConfigError(f"{prefix}max_steps: only for an episodes protocol (steps is already the length)")
+        else:
+            need_int("switch_step", self.switch_step, 1)
+        if isinstance(self.slip, bool) or not isinstance(self.slip, (int, float)) or not (0.0 <= self.slip < 1.0):
+            raise ConfigError(f"{prefix}slip: {self.slip!r} must be in [0, 1)")
+
+    def canonical(self) -> dict:
+        """The config as plain data with only what the result depends on (for hashing)."""
+        out = asdict(self)
+        out["params"] = self.params.relevant(self.agent)
+        out["slip"] = float(self.slip)
+        return out
+
+
+@dataclass(frozen=True, eq=False)
+class RunResult:
+    """Raw per-run, per-step arrays (``runs x T``; episode protocols padded with -1, see ``lengths``).
+
+    ``rewards`` are the rewards received at each step (0 or 1); ``next_states`` the cell reached;
+    ``episodes`` the 0-based episode index of each step. ``n_episodes`` counts completed episodes.
+    ``updates`` counts Q-updates (a real update and each planning update count one).
+    """
+
+    config: RunConfig
+    states: np.ndarray
+    actions: np.ndarray
+    rewards: np.ndarray
+    next_states: np.ndarray
+    episodes: np.ndarray
+    lengths: np.ndarray
+    n_episodes: np.ndarray
+    updates: np.ndarray
+    q_final: np.ndarray
+    seconds: float = 0.0
+
+    @property
+    def runs(self) -> int:
+        return int(self.lengths.shape[0])
+
+    def cumulative_reward(self) -> np.ndarray:
+        """(runs, T) goals reached in steps 1..t (a finished run's count carries on flat)."""
+        return np.cumsum(np.where(self.rewards < 0, 0, self.rewards), axis=1, dtype=np.float64)
+
+    def episode_lengths(self) -> np.ndarray:
+        """(runs, max episodes) steps of each completed episode; NaN where a run did not finish it."""
+        n = int(self.n_episodes.max()) if self.runs else 0
+        out = np.full((self.runs, n), np.nan)
+        for r in range(self.runs):
+            ep = self.episodes[r, : self.lengths[r]]
+            counts = np.bincount(ep, minlength=n)[:n]
+            done = int(self.n_episodes[r])
+            out[r, :done] = counts[:done]
+        return out
+
+
+@dataclass(frozen=True)
+class SingleRun:
+    """One run with its Q snapshots (for recordings)."""
+
+    states: np.ndarray
+    actions: np.ndarray
+    rewards: np.ndarray
+    next_states: np.ndarray
+    episodes: np.ndarray
+    n_episodes: int
+    updates: int
+    q_final: np.ndarray
+    snapshots: np.ndarray
+    snapshot_steps: np.ndarray
+    model_next: np.ndarray  # (S * 4,) the model's next cell of pair s * 4 + a; -1 where unknown
+    last_tried: np.ndarray  # (S * 4,) step at which the pair was last tried (0 = never)
+
+
+@lru_cache(maxsize=64)
+def _world(maze: str) -> World:
+    return build_world(load_maze(maze))
+
+
+def world_for(config: RunConfig) -> World:
+    return _world(config.maze)
+
+
+def run_streams(seed: int, run_index: int) -> tuple[np.random.Generator, np.random.Generator, np.random.Generator]:
+    """The acting, planning and slip Generators of run ``run_index`` under root ``seed``."""
+    child = np.random.SeedSequence(seed, spawn_key=(run_index,))
+    act, plan, slip = child.spawn(3)
+    return tuple(np.random.Generator(np.random.PCG64(s)) for s in (act, plan, slip))  # type: ignore[return-value]
+
+
+def _kernel_call(config: RunConfig, world: World, run_index: int, snapshot_every: int):
+    p = config.params
+    q = np.zeros((world.maze.n_states, 4), dtype=np.float64)
+    act, plan, slip = run_streams(config.seed, run_index)
+    max_steps = config.steps if config.steps is not None else (config.max_steps or DEFAULT_MAX_STEPS)
+    never = np.iinfo(np.int64).max
+    reward_from = never if config.reward_from_episode is None else config.reward_from_episode - 1
+    out = run_kernel(
+        AGENT_CODES[config.agent], world.next_state, world.neighbours, world.maze.start, world.maze.goal,
+        p.alpha, p.gamma, p.epsilon, p.planning_steps, p.kappa, p.theta, float(config.slip),
+        max_steps, config.episodes or 0, config.switch_step or 0, config.max_episode_steps or 0, reward_from,
+        snapshot_every, q, act, plan, slip,
+    )
+    return out, q
+
+
+def simulate_one(config: RunConfig, run_index: int = 0, snapshot_every: int = 0) -> SingleRun:
+    """Run ``run_index`` of ``config`` alone, keeping Q snapshots every ``snapshot_every`` steps.
+
+    Identical, step for step, to run ``run_index`` of :func:`simulate` (same streams).
+    """
+    config.validate()
+    out, q = _kernel_call(config, world_for(config), run_index, snapshot_every)
+    states, actions, rewards, nexts, episodes, _, n_episodes, updates, snaps, snap_steps, model_next, tried = out
+    return SingleRun(states, actions, rewards, nexts, episodes, int(n_episodes), int(updates), q, snaps, snap_steps,
+                     model_next, tried)
+
+
+def default_workers() -> int:
+    return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1))
+
+
+def simulate(
+    config: RunConfig,
+    *,
+    workers: int | None = None,
+    progress: Callable[[int], None] | None = None,
+) -> RunResult:
+    """All runs of ``config``, spread over ``workers`` threads (default: all cores).
+
+    ``progress`` (if given) is called with 1 after each finished run.
+    """
+    config.validate()
+    world = world_for(config)
+    workers = workers or default_workers()
+
+    def one(r: int):
+        res = _kernel_call(config, world, r, 0)
+        if progress is not None:
+            progress(1)
+        return res
+
+    warm_up(config)
+    t0 = time.perf_counter()
+    if workers == 1 or config.runs == 1:
+        outs = [one(r) for r in range(config.runs)]
+    else:
+        with ThreadPoolExecutor(max_workers=workers) as pool:
+            outs = list(pool.map(one, range(config.runs)))
+    seconds = time.perf_counter() - t0
+
+    lengths = np.array([o[0][5] for o in outs], dtype=np.int64)
+    width = int(lengths.max())
+
+    def stack(i: int, dtype) -> np.ndarray:
+        arr = np.full((config.runs, width), -1, dtype=dtype)
+        for r, (o, _) in enumerate(outs):
+            arr[r, : lengths[r]] = o[i]
+        return arr
+
+    return RunResult(
+        config=config,
+        states=stack(0, np.int32),
+        actions=stack(1, np.int8),
+        rewards=stack(2, np.int8),
+        next_states=stack(3, np.int32),
+        episodes=stack(4, np.int32),
+        lengths=lengths,
+        n_episodes=np.array([o[0][6] for o in outs], dtype=np.int64),
+        updates=np.array([o[0][7] for o in outs], dtype=np.int64),
+        q_final=np.stack([q for _, q in outs]),
+        seconds=seconds,
+    )
+
+
+_WARM: set[str] = set()
+
+
+def warm_up(config: RunConfig) -> None:
+    """Compile (or load from numba's cache) the kernel before timing, on a 1-step run."""
+    key = "kernel"
+    if key in _WARM:
+        return
+    tiny = replace(config, steps=1, episodes=None, switch_step=None, max_steps=None, runs=1)
+    _kernel_call(tiny, world_for(tiny), 0, 1)
+    _WARM.add(key)

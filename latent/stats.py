@@ -1,0 +1,108 @@
+"""Point and interval estimates over runs (rliable style: raw ``runs x ...`` in, dicts out).
+
+Every bootstrap takes its own seeded ``numpy.random.Generator``; nothing here touches global state.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+
+DEFAULT_RESAMPLES = 2000
+
+
+def bootstrap_mean_ci(
+    samples: np.ndarray,
+    rng: np.random.Generator,
+    *,
+    resamples: int = DEFAULT_RESAMPLES,
+    level: float = 0.95,
+) -> dict[str, np.ndarray]:
+    """Mean over axis 0 (runs) with a percentile-bootstrap confidence interval.
+
+    ``samples`` is ``(runs, ...)``; NaN entries (e.g. an episode a run never reached) are left out
+    of both the mean and each resample. Runs are resampled with replacement ``resamples`` times
+    (Efron & Tibshirani 1993, percentile interval). Returns ``{"mean", "low", "high", "n"}`` with
+    the trailing shape of ``samples``.
+    """
+    x = np.asarray(samples, dtype=np.float64)
+    if x.ndim == 0 or x.shape[0] == 0:
+        raise ValueError("bootstrap_mean_ci needs at least one run")
+    flat = x.reshape(x.shape[0], -1)
+    valid = ~np.isnan(flat)
+    values = np.where(valid, flat, 0.0)
+    n = valid.sum(axis=0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mean = values.sum(axis=0) / n
+    runs = flat.shape[0]
+    # Resampling as counts: weights[b, r] = how often run r appears in resample b.
+    weights = rng.multinomial(runs, np.full(runs, 1.0 / runs), size=resamples).astype(np.float64)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        boot = (weights @ values) / (weights @ valid.astype(np.float64))
+    tail = (1.0 - level) / 2.0
+    quantile = np.quantile if valid.all() else np.nanquantile
+    with np.errstate(invalid="ignore"):
+        low, high = quantile(boot, [tail, 1.0 - tail], axis=0) if runs > 1 else (mean, mean)
+    shape = x.shape[1:]
+    return {
+        "mean": np.asarray(mean).reshape(shape),
+        "low": np.asarray(low).reshape(shape),
+        "high": np.asarray(high).reshape(shape),
+        "n": n.reshape(shape),
+    }
+
+
+def bootstrap_diff_ci(
+    a: np.ndarray,
+    b: np.ndarray,
+    rng: np.random.Generator,
+    *,
+    resamples: int = DEFAULT_RESAMPLES,
+    level: float = 0.95,
+) -> dict[str, np.ndarray]:
+    """Difference of means ``mean(a) - mean(b)`` of two *independent* groups of runs, with a
+    percentile-bootstrap interval.
+
+    ``a`` is ``(runs_a, ...)`` and ``b`` ``(runs_b, ...)`` with the same trailing shape; the run
+    counts may differ. Each resample draws ``runs_a`` runs of ``a`` and, independently, ``runs_b``
+    runs of ``b`` with replacement and takes the difference of the two resample means (Efron &
+    Tibshirani 1993, two-sample bootstrap, percentile interval). NaN entries are left out as in
+    :func:`bootstrap_mean_ci`. Returns ``{"mean", "low", "high", "n_a", "n_b"}`` with the trailing
+    shape; when every run of each group is equal the interval collapses onto the mean.
+    """
+    x = np.asarray(a, dtype=np.float64)
+    y = np.asarray(b, dtype=np.float64)
+    if x.ndim == 0 or y.ndim == 0 or x.shape[0] == 0 or y.shape[0] == 0:
+        raise ValueError("bootstrap_diff_ci needs at least one run in each group")
+    if x.shape[1:] != y.shape[1:]:
+        raise ValueError(f"bootstrap_diff_ci: trailing shapes differ ({x.shape[1:]} vs {y.shape[1:]})")
+    shape = x.shape[1:]
+
+    def mean_and_boot(z: np.ndarray):
+        flat = z.reshape(z.shape[0], -1)
+        valid = ~np.isnan(flat)
+        values = np.where(valid, flat, 0.0)
+        n = valid.sum(axis=0)
+        runs = flat.shape[0]
+        weights = rng.multinomial(runs, np.full(runs, 1.0 / runs), size=resamples).astype(np.float64)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            mean = values.sum(axis=0) / n
+            boot = (weights @ values) / (weights @ valid.astype(np.float64))
+        return mean, boot, n
+
+    mean_a, boot_a, n_a = mean_and_boot(x)
+    mean_b, boot_b, n_b = mean_and_boot(y)
+    mean = mean_a - mean_b
+    boot = boot_a - boot_b
+    tail = (1.0 - level) / 2.0
+    with warnings.catch_warnings():  # a column with no valid run in either group stays NaN
+        warnings.simplefilter("ignore", RuntimeWarning)
+        low, high = np.nanquantile(boot, [tail, 1.0 - tail], axis=0)
+    return {
+        "mean": np.asarray(mean).reshape(shape),
+        "low": np.asarray(low).reshape(shape),
+        "high": np.asarray(high).reshape(shape),
+        "n_a": n_a.reshape(shape),
+        "n_b": n_b.reshape(shape),
+    }

@@ -1,0 +1,51 @@
+"""The world: a maze turned into transition tables, built once, so that a step is a lookup.
+
+Dynamics (the paper's and Sutton & Barto's chapter 8 gridworlds): four actions (up, down, left,
+right); a move into a wall or off the grid leaves the agent in place; reward 1 on entering the goal,
+else 0; the episode ends at the goal (no bootstrapping from it) and the agent restarts at the start.
+With ``switch_step = N`` the first N steps use ``next_state[0]`` and every later step
+``next_state[1]``, wherever the agent is at that moment (not at the next episode end). A wall blocks
+entry, not exit: an agent standing on a cell when it becomes a wall stays there and can step out.
+An optional slip probability p sends the move, with probability p, in a uniformly random *other*
+direction; p = 0 (the default and the paper's setting) is deterministic.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+
+from latent.grid import ACTION_DELTAS, bfs_distances, shortest_path_cells, transition_table
+from latent.mazes import Maze
+
+
+@dataclass(frozen=True, eq=False)
+class World:
+    maze: Maze
+    next_state: np.ndarray  # (2, S, 4) int32: next_state[phase, s, a]
+    neighbours: np.ndarray  # (S, 5) int32: the cell itself and its 4 grid neighbours (-1 off grid)
+
+    def shortest_path_length(self, phase: int = 0) -> int:
+        return int(bfs_distances(self.next_state[phase], self.maze.start)[self.maze.goal])
+
+    def shortest_path_mask(self, phase: int = 0) -> np.ndarray:
+        return shortest_path_cells(self.next_state[phase], self.maze.start, self.maze.goal)
+
+    @cached_property
+    def free_cells(self) -> np.ndarray:
+        """Cells free in either phase (where an agent can ever stand)."""
+        return ~(self.maze.walls[0] & self.maze.walls[1])
+
+
+def build_world(maze: Maze) -> World:
+    tables = np.stack([transition_table(maze.rows, maze.cols, maze.walls[p]) for p in (0, 1)])
+    neighbours = np.full((maze.n_states, 5), -1, dtype=np.int32)
+    for s in range(maze.n_states):
+        r, c = divmod(s, maze.cols)
+        neighbours[s, 0] = s
+        for a, (dr, dc) in enumerate(ACTION_DELTAS):
+            if 0 <= r + dr < maze.rows and 0 <= c + dc < maze.cols:
+                neighbours[s, a + 1] = (r + dr) * maze.cols + c + dc
+    return World(maze=maze, next_state=tables, neighbours=neighbours)

@@ -1,0 +1,46 @@
+"""The results cache: hit, miss, a corrupt entry (detected, recomputed, never read), atomic writes."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from latent import cache
+from latent.agents import AgentParams
+from latent.simulate import RunConfig
+
+CONFIG = RunConfig(maze="shortcut", agent="dyna-q", params=AgentParams(planning_steps=5), steps=400, runs=3, seed=9)
+
+
+def test_miss_then_hit_returns_the_same_arrays(tmp_path):
+    first, hit1 = cache.cached_simulate(CONFIG, root=tmp_path)
+    second, hit2 = cache.cached_simulate(CONFIG, root=tmp_path)
+    assert (hit1, hit2) == (False, True)
+    for name in ("states", "actions", "rewards", "next_states", "episodes", "q_final", "updates", "lengths"):
+        np.testing.assert_array_equal(getattr(first, name), getattr(second, name))
+    assert not list(tmp_path.rglob(".tmp-*")), "temporary files left behind"
+
+
+def test_key_depends_on_what_matters_only():
+    base = cache.config_key(CONFIG)
+    assert cache.config_key(RunConfig(**{**CONFIG.__dict__, "seed": 10})) != base
+    assert cache.config_key(RunConfig(**{**CONFIG.__dict__, "params": AgentParams(planning_steps=6)})) != base
+    # kappa is not read by dyna-q: changing it must not invalidate the entry.
+    assert cache.config_key(RunConfig(**{**CONFIG.__dict__, "params": AgentParams(planning_steps=5, kappa=0.5)})) == base
+
+
+def test_corrupt_entries_are_detected_and_recomputed(tmp_path, capsys):
+    good, _ = cache.cached_simulate(CONFIG, root=tmp_path)
+    (path,) = tmp_path.rglob("*.npz")
+    blob = path.read_bytes()
+    for broken in (blob[: len(blob) // 2], blob[:-10] + b"0123456789", b"garbage"):
+        path.write_bytes(broken)
+        assert cache.load(CONFIG, tmp_path) is None
+        assert not path.exists()
+        again, hit = cache.cached_simulate(CONFIG, root=tmp_path)
+        assert not hit
+        np.testing.assert_array_equal(again.states, good.states)
+    assert "corrupt" in capsys.readouterr().err
+
+
+def test_canonical_json_normalises_numbers_and_order():
+    assert cache.canonical_json({"b": 1.0, "a": [2, 0.5]}) == cache.canonical_json({"a": [2.0, 0.5], "b": 1})
