@@ -7,7 +7,7 @@ BIN := $(CURDIR)/$(VENV)/bin
 export DVC_NO_ANALYTICS := 1
 export RERUN_TELEMETRY := 0
 
-.PHONY: repro test bench clean-cache
+.PHONY: repro test bench
 
 $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -15,7 +15,7 @@ $(VENV)/.installed: pyproject.toml
 	touch $@
 
 repro: $(VENV)/.installed
-	PATH="$(BIN):$$PATH" $(BIN)/latent run blocking --agent dyna-q --alpha 1.0 --planning-steps 10 --switch-step 1000 --runs 100
+	PATH="$(BIN):$$PATH" $(BIN)/dvc repro
 
 test: $(VENV)/.installed
 	PATH="$(BIN):$$PATH" $(BIN)/python -m pytest

@@ -172,7 +172,8 @@ def build_parser() -> argparse.ArgumentParser:
     record = sub.add_parser("record", help="write a Rerun recording of one run")
     _add_run_options(record)
     record.add_argument("-o", "--output", required=True, help="the .rrd file to write")
-    record.add_argument("--snapshot-every", type=int, default=1, help="log Q every this many steps")
+    record.add_argument("--snapshot-every", type=int, default=None,
+                        help="log Q every this many steps (default: every step if the file stays small)")
     record.add_argument("--spawn", action="store_true", help="also stream to a live viewer if one can start")
     record.set_defaults(func=cmd_record)
     return parser

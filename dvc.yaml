@@ -1,0 +1,85 @@
+# The reproduction pipeline: simulate -> aggregate -> plot -> report (and record).
+# One stage instance per experiment of params.yaml; each names only the params keys it reads, so
+# changing one experiment re-runs only that experiment's chain (and the report).
+stages:
+  simulate:
+    foreach: ${experiments}
+    do:
+      cmd: python -m pipeline.simulate ${key}
+      deps:
+        - pipeline/simulate.py
+        - pipeline/experiments.py
+        - pipeline/common.py
+        - latent/agents.py
+        - latent/cache.py
+        - latent/grid.py
+        - latent/kernel.py
+        - latent/mazes.py
+        - latent/simulate.py
+        - latent/world.py
+        - latent/maps
+      params:
+        - experiments.${key}
+      outs:
+        - results/${key}/runs.parquet
+
+  aggregate:
+    foreach: ${experiments}
+    do:
+      cmd: python -m pipeline.aggregate ${key}
+      deps:
+        - pipeline/aggregate.py
+        - latent/stats.py
+        - latent/latent_learning.py
+        - results/${key}/runs.parquet
+      params:
+        - bootstrap
+        - experiments.${key}
+      outs:
+        - results/${key}/curves.csv
+      metrics:
+        - results/${key}/metrics.json
+
+  plot:
+    foreach: ${experiments}
+    do:
+      cmd: python -m pipeline.plot ${key}
+      deps:
+        - pipeline/plot.py
+        - results/${key}/curves.csv
+        - results/${key}/metrics.json
+      plots:
+        - figures/${key}.png:
+            cache: false
+      outs:
+        - figures/${key}.svg:
+            cache: false
+
+  record:
+    foreach: ${experiments}
+    do:
+      cmd: python -m pipeline.record ${key}
+      deps:
+        - pipeline/record.py
+        - latent/record.py
+        - latent/recording.py
+        - latent/stats.py
+        - results/${key}/runs.parquet
+      params:
+        - experiments.${key}
+      outs:
+        - recordings/${key}.rrd
+
+  report:
+    cmd: python -m pipeline.report
+    deps:
+      - pipeline/report.py
+      # one line per experiment (tests/test_pipeline.py checks this list against params.yaml)
+      - results/paper-blocking/metrics.json
+      - results/paper-shortcut/metrics.json
+      - results/sb-dyna-maze/metrics.json
+      - results/sb-blocking/metrics.json
+      - results/sb-shortcut/metrics.json
+    outs:
+      - REPORT.md:
+          cache: false

@@ -1,0 +1,88 @@
+"""From configs to Rerun recordings: the glue between the runner and :mod:`latent.record`.
+
+The recorder lives beside the simulation: a run is re-simulated alone (``simulate_one``, the same
+streams as run ``run_index`` of the batch, so the same steps) with Q snapshots, and its raw arrays
+are handed to :func:`latent.record.write_recording`, which logs them in bulk. The kernel is never
+slowed by recording.
+
+Q snapshots are kept every step when that fits a budget of :data:`SNAPSHOT_CELL_BUDGET` cell
+values per trace, else every k-th step with the smallest k that fits (recorded in the file by the
+``q_steps`` the snapshots carry).
+"""
+
+from __future__ import annotations
+
+import math
+import zlib
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from latent.cache import cached_simulate
+from latent.mazes import load_maze
+from latent.record import AgentTrace, write_recording
+from latent.simulate import RunConfig, simulate_one
+from latent.stats import bootstrap_mean_ci
+
+SNAPSHOT_CELL_BUDGET = 1_000_000  # snapshots x cells per trace (x4 actions, float32: about 16 MB raw)
+RESAMPLES = 1000
+
+
+def snapshot_interval(steps: int, n_cells: int, budget: int = SNAPSHOT_CELL_BUDGET) -> int:
+    """Smallest k such that snapshots every k steps fit ``budget`` cell values."""
+    return max(1, math.ceil(steps * n_cells / budget))
+
+
+def mean_cumulative(config: RunConfig, length: int, seed: int = 0) -> dict[str, np.ndarray]:
+    """Mean over all runs of the cumulative reward at steps 1..length, with a 95% bootstrap band.
+
+    Runs of an episode protocol that ended earlier carry their total on flat.
+    """
+    result, _ = cached_simulate(config)
+    cum = result.cumulative_reward()
+    for r in range(result.runs):
+        cum[r, result.lengths[r]:] = cum[r, result.lengths[r] - 1]
+    if cum.shape[1] < length:
+        cum = np.concatenate([cum, np.repeat(cum[:, -1:], length - cum.shape[1], axis=1)], axis=1)
+    rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence([seed, zlib.crc32(config.agent.encode())])))
+    return bootstrap_mean_ci(cum[:, :length], rng, resamples=RESAMPLES)
+
+
+def trace_for(config: RunConfig, label: str, run_index: int = 0, snapshot_every: int | None = None,
+              with_mean: bool = True) -> AgentTrace:
+    """One run of ``config`` as an :class:`AgentTrace`, against the mean of all its runs."""
+    n_cells = load_maze(config.maze).n_states
+    if snapshot_every is None:
+        length = len(simulate_one(config, run_index).states)
+        snapshot_every = snapshot_interval(length, n_cells)
+    run = simulate_one(config, run_index, snapshot_every=snapshot_every)
+    band = mean_cumulative(config, len(run.states)) if with_mean and config.runs > 1 else None
+    onset = config.reward_from_episode
+    return AgentTrace(
+        label=label, agent=config.agent, states=run.states, actions=run.actions, rewards=run.rewards,
+        next_states=run.next_states, episodes=run.episodes, q_steps=run.snapshot_steps,
+        q_values=run.snapshots.astype(np.float32),
+        mean_cumulative=None if band is None else band["mean"],
+        ci_low=None if band is None else band["low"], ci_high=None if band is None else band["high"],
+        reward_onset_episode=None if onset in (None, 1) else onset - 1,
+    )
+
+
+def record(path: str | Path | None, maze_name: str, switch_step: int | None, traces: Sequence[AgentTrace],
+           spawn: bool = False) -> None:
+    maze = load_maze(maze_name)
+    write_recording(path, maze_name=maze.name, rows=maze.rows, cols=maze.cols, walls_before=maze.walls[0],
+                    walls_after=maze.walls[1], start=maze.start, goal=maze.goal, switch_step=switch_step,
+                    traces=traces, spawn=spawn)
+
+
+def record_single(config: RunConfig, output: str | Path, snapshot_every: int | None = None, spawn: bool = False,
+                  run_index: int = 0) -> Path:
+    """``latent record``: one run of ``config`` (run ``run_index``, default 0) into ``output``."""
+    config.validate()
+    trace = trace_for(config, config.agent, run_index, snapshot_every)
+    path = Path(output)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    record(path, config.maze, config.switch_step, [trace], spawn=spawn)
+    return path

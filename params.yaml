@@ -1,0 +1,69 @@
+# Experiments are data. Each stage reads only its own experiment's keys (see dvc.yaml).
+# Sources of every value: README "Experiments" and REPORT.md.
+bootstrap:
+  resamples: 2000
+  seed: 20261214
+
+experiments:
+  # The paper's Figure 5: gamma 0.9 and learning rate 0.5 as in the paper. It leaves epsilon, k,
+  # the number of steps and the switch step unstated: epsilon 0.1, 3000 steps, switch at 1000 are
+  # Sutton & Barto's (Example 8.2); k = 10 is the common reference value for the blocking maze.
+  paper-blocking:
+    title: "Blocking maze (paper Fig. 5): gamma 0.9, alpha 0.5, k 10"
+    maze: blocking
+    steps: 3000
+    switch_step: 1000
+    runs: 100
+    seed: 1
+    agents:
+      Q-learning: {agent: q-learning, alpha: 0.5, gamma: 0.9, epsilon: 0.1}
+      Dyna-Q: {agent: dyna-q, alpha: 0.5, gamma: 0.9, epsilon: 0.1, planning_steps: 10}
+      Dyna-Q+: {agent: dyna-q+, alpha: 0.5, gamma: 0.9, epsilon: 0.1, planning_steps: 10, kappa: 0.0001}
+  # The paper's Figure 6: as above on the shortcut maze; 6000 steps, switch at 3000 (Example 8.3).
+  paper-shortcut:
+    title: "Shortcut maze (paper Fig. 6): gamma 0.9, alpha 0.5, k 10"
+    maze: shortcut
+    steps: 6000
+    switch_step: 3000
+    runs: 100
+    seed: 2
+    agents:
+      Q-learning: {agent: q-learning, alpha: 0.5, gamma: 0.9, epsilon: 0.1}
+      Dyna-Q: {agent: dyna-q, alpha: 0.5, gamma: 0.9, epsilon: 0.1, planning_steps: 10}
+      Dyna-Q+: {agent: dyna-q+, alpha: 0.5, gamma: 0.9, epsilon: 0.1, planning_steps: 10, kappa: 0.001}
+  # Sutton & Barto Figure 8.2: steps per episode over 50 episodes, n = 0, 5, 50.
+  sb-dyna-maze:
+    title: "Dyna maze (Sutton & Barto Fig. 8.2): alpha 0.1, gamma 0.95, epsilon 0.1"
+    maze: dyna-maze
+    episodes: 50
+    runs: 100
+    seed: 3
+    agents:
+      "0 planning steps (direct RL only)": {agent: dyna-q, alpha: 0.1, gamma: 0.95, epsilon: 0.1, planning_steps: 0}
+      "5 planning steps": {agent: dyna-q, alpha: 0.1, gamma: 0.95, epsilon: 0.1, planning_steps: 5}
+      "50 planning steps": {agent: dyna-q, alpha: 0.1, gamma: 0.95, epsilon: 0.1, planning_steps: 50}
+  # Sutton & Barto Figure 8.4. The book does not state alpha, k or kappa: alpha 1.0, k 10 and
+  # kappa 1e-4 are the common reference implementation's values.
+  sb-blocking:
+    title: "Blocking maze (Sutton & Barto Fig. 8.4): alpha 1.0, gamma 0.95, k 10"
+    maze: blocking
+    steps: 3000
+    switch_step: 1000
+    runs: 100
+    seed: 4
+    agents:
+      Dyna-Q+: {agent: dyna-q+, alpha: 1.0, gamma: 0.95, epsilon: 0.1, planning_steps: 10, kappa: 0.0001}
+      Dyna-Q: {agent: dyna-q, alpha: 1.0, gamma: 0.95, epsilon: 0.1, planning_steps: 10}
+      Q-learning: {agent: q-learning, alpha: 1.0, gamma: 0.95, epsilon: 0.1}
+  # Sutton & Barto Figure 8.5: alpha 1.0, k 50, kappa 1e-3 (reference values, as above).
+  sb-shortcut:
+    title: "Shortcut maze (Sutton & Barto Fig. 8.5): alpha 1.0, gamma 0.95, k 50"
+    maze: shortcut
+    steps: 6000
+    switch_step: 3000
+    runs: 100
+    seed: 5
+    agents:
+      Dyna-Q+: {agent: dyna-q+, alpha: 1.0, gamma: 0.95, epsilon: 0.1, planning_steps: 50, kappa: 0.001}
+      Dyna-Q: {agent: dyna-q, alpha: 1.0, gamma: 0.95, epsilon: 0.1, planning_steps: 50}
+      Q-learning: {agent: q-learning, alpha: 1.0, gamma: 0.95, epsilon: 0.1}

@@ -1,0 +1,1 @@
+"""DVC stages: simulate -> aggregate -> plot -> report (and record). Each is a thin ``main()``."""

@@ -1,0 +1,42 @@
+"""What every stage shares: paths, the one-line error exit, atomic writes."""
+
+from __future__ import annotations
+
+import os
+import sys
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+
+from latent.errors import LatentError
+
+RESULTS = Path("results")
+FIGURES = Path("figures")
+RECORDINGS = Path("recordings")
+
+
+def stage_main(fn: Callable[[list[str]], None]) -> None:
+    """Run a stage; a LatentError becomes one line on stderr and exit code 2."""
+    try:
+        fn(sys.argv[1:])
+    except LatentError as exc:
+        print(f"{Path(sys.argv[0]).stem}: error: {exc}", file=sys.stderr)
+        raise SystemExit(2) from None
+
+
+def atomic_write(path: Path, write: Callable[[Path], None]) -> None:
+    """``write(tmp)`` then rename onto ``path``: a killed stage leaves no partial file."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
+    os.close(fd)
+    try:
+        os.chmod(tmp, 0o644)
+        write(Path(tmp))
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def write_text(path: Path, text: str) -> None:
+    atomic_write(path, lambda tmp: tmp.write_text(text))

@@ -1,0 +1,39 @@
+"""Stage ``record``: one representative run (run index 0) of every curve of an experiment ->
+``recordings/<experiment>.rrd``, each curve under its own entity path (see :mod:`latent.record`).
+
+Built from the raw arrays of the runner (run 0 re-simulated alone with Q snapshots: same streams,
+same steps), logged in bulk; the mean over all runs with its band comes from the cached batch.
+
+    python -m pipeline.record EXPERIMENT
+"""
+
+from __future__ import annotations
+
+import time
+
+from latent.errors import ConfigError
+from latent.recording import record, trace_for
+from pipeline.common import RECORDINGS, atomic_write, stage_main
+from pipeline.experiments import Experiment, load_experiments, load_params
+
+
+def record_experiment(exp: Experiment, path) -> None:
+    traces = [trace_for(c.config, c.label) for c in exp.curves]
+    record(path, exp.maze, exp.switch_step, traces)
+
+
+def main(argv: list[str]) -> None:
+    if len(argv) != 1:
+        raise ConfigError("usage: python -m pipeline.record EXPERIMENT")
+    experiments = load_experiments(load_params())
+    if argv[0] not in experiments:
+        raise ConfigError(f"params.yaml: experiments.{argv[0]}: no such experiment")
+    exp = experiments[argv[0]]
+    out = RECORDINGS / f"{exp.name}.rrd"
+    t0 = time.perf_counter()
+    atomic_write(out, lambda tmp: record_experiment(exp, tmp))
+    print(f"{exp.name}: {out} ({out.stat().st_size / 1e6:.1f} MB, {time.perf_counter() - t0:.2f} s)")
+
+
+if __name__ == "__main__":
+    stage_main(main)

@@ -1,0 +1,170 @@
+"""The pipeline: aggregate functions against hand-worked numbers, every stage end to end on a tiny
+params file in a temporary folder, bad params stopping before any simulation."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+
+from latent.stats import bootstrap_mean_ci
+from pipeline.aggregate import (CurveRuns, adapted, completed_episode_lengths, curve_runs, episodes_to_plateau,
+                                switched)
+from pipeline.report import Check, judge
+
+ROOT = Path(__file__).resolve().parents[1]
+
+TINY = {
+    "bootstrap": {"resamples": 200, "seed": 1},
+    "experiments": {
+        "tiny-blocking": {
+            "title": "tiny", "maze": "blocking", "steps": 300, "switch_step": 100, "runs": 3, "seed": 1,
+            "agents": {"Q": {"agent": "q-learning", "alpha": 0.5}, "Dyna": {"agent": "dyna-q", "alpha": 0.5, "planning_steps": 5}},
+        },
+        "tiny-episodes": {
+            "title": "tiny eps", "maze": "dyna-maze", "episodes": 3, "runs": 2, "seed": 2,
+            "agents": {"Dyna": {"agent": "dyna-q", "planning_steps": 5}},
+        },
+    },
+}
+
+
+def stage(cwd: Path, module: str, *args: str) -> subprocess.CompletedProcess:
+    env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""), "CI": "1"}
+    return subprocess.run([sys.executable, "-m", f"pipeline.{module}", *args], cwd=cwd, capture_output=True, text=True, env=env)
+
+
+# --- aggregate functions, by hand -------------------------------------------------------------
+
+def test_bootstrap_by_hand():
+    x = np.array([[1.0, 5.0], [3.0, 5.0], [5.0, 5.0]])
+    est = bootstrap_mean_ci(x, np.random.default_rng(0), resamples=500)
+    assert est["mean"].tolist() == [3.0, 5.0]
+    assert est["low"][1] == est["high"][1] == 5.0  # no spread, no interval
+    assert 1.0 <= est["low"][0] < 3.0 < est["high"][0] <= 5.0
+    again = bootstrap_mean_ci(x, np.random.default_rng(0), resamples=500)
+    assert again["low"].tolist() == est["low"].tolist()  # seeded: identical
+    nan = bootstrap_mean_ci(np.array([[1.0], [np.nan], [3.0]]), np.random.default_rng(0))
+    assert nan["mean"].tolist() == [2.0] and nan["n"].tolist() == [2]
+
+
+def _runs(states, next_states, episodes, rewards=None) -> CurveRuns:
+    s, n, e = (np.array([x]) for x in (states, next_states, episodes))
+    r = np.array([rewards]) if rewards is not None else np.zeros_like(s)
+    return CurveRuns("c", r, s, n, e, np.array([s.shape[1]]))
+
+
+def test_adapted_and_switched_by_hand():
+    # Cells 0 start, 9 goal, 5 opened at the switch (after step 2).
+    opened = np.zeros(10, dtype=bool)
+    opened[5] = True
+    # Steps 1-2: episode 0 ends at the goal without the new cell (before the switch).
+    # Steps 3-5: episode 1 goes 0 -> 5 -> 6 -> 9: through the opened cell. Steps 6-7: episode 2 via 4.
+    c = _runs([0, 8, 0, 5, 6, 0, 4], [8, 9, 5, 6, 9, 4, 9], [0, 0, 1, 1, 1, 2, 2])
+    assert adapted(c, 2, opened, 9).tolist() == [1.0]
+    assert switched(c, 2, opened, 9).tolist() == [1.0]  # 1 of the last 2 post-switch episodes = half
+    c2 = _runs([0, 8, 0, 4, 0, 4], [8, 9, 4, 9, 4, 9], [0, 0, 1, 1, 2, 2])
+    assert adapted(c2, 2, opened, 9).tolist() == [0.0] and switched(c2, 2, opened, 9).tolist() == [0.0]
+    # Entering the opened cell before the switch does not count.
+    c3 = _runs([0, 5, 0, 4], [5, 9, 4, 9], [0, 0, 1, 1])
+    assert adapted(c3, 2, opened, 9).tolist() == [0.0]
+
+
+def test_episode_lengths_and_plateau_by_hand():
+    c = _runs([0, 1, 0, 1, 2, 0], [1, 9, 1, 2, 9, 1], [0, 0, 1, 1, 1, 2])
+    lens = completed_episode_lengths(c, 9, None)
+    assert lens[0, :2].tolist() == [2.0, 3.0] and np.isnan(lens[0, 2])  # the last episode is unfinished
+    assert episodes_to_plateau(np.array([100, 50, 20, 11, 10] + [10] * 10, dtype=float)) == 4
+    assert episodes_to_plateau(np.array([10.0] * 12)) == 1
+
+
+def test_curve_runs_rebuilds_padded_matrices():
+    frame = pd.DataFrame({"curve": ["a"] * 5, "run": [0, 0, 0, 1, 1], "step": [1, 2, 3, 1, 2],
+                          "reward": [0, 0, 1, 0, 1], "state": [0, 1, 2, 0, 1], "next_state": [1, 2, 3, 1, 3],
+                          "episode": [0, 0, 0, 0, 0]})
+    c = curve_runs(frame)["a"]
+    assert c.lengths.tolist() == [3, 2]
+    assert c.states.tolist() == [[0, 1, 2], [0, 1, -1]]
+
+
+def test_judge_reads_intervals():
+    agents = {"A": {"m": {"mean": 5, "low": 4, "high": 6}}, "B": {"m": {"mean": 2, "low": 1, "high": 3}},
+              "C": {"m": {"mean": 3.5, "low": 2.5, "high": 4.5}}}
+    assert judge(Check("", "m", "A", "gt", "B"), agents)[0] == "yes"
+    assert judge(Check("", "m", "B", "gt", "A"), agents)[0] == "no"
+    assert judge(Check("", "m", "A", "gt", "C"), agents)[0] == "unclear"
+    assert judge(Check("", "m", "A", "at_least", value=3.9), agents)[0] == "yes"
+    assert judge(Check("", "m", "B", "at_most", value=0.5), agents)[0] == "no"
+
+
+# --- stages end to end --------------------------------------------------------------------------
+
+@pytest.fixture
+def workdir(tmp_path: Path) -> Path:
+    (tmp_path / "params.yaml").write_text(yaml.safe_dump(TINY))
+    return tmp_path
+
+
+def test_every_stage_end_to_end(workdir: Path):
+    for name in TINY["experiments"]:
+        for module in ("simulate", "aggregate", "plot", "record"):
+            proc = stage(workdir, module, name)
+            assert proc.returncode == 0, proc.stderr
+    proc = stage(workdir, "report")
+    assert proc.returncode == 0, proc.stderr
+    frame = pd.read_parquet(workdir / "results/tiny-blocking/runs.parquet")
+    assert len(frame) == 2 * 3 * 300 and set(frame["curve"]) == {"Q", "Dyna"}
+    metrics = json.loads((workdir / "results/tiny-blocking/metrics.json").read_text())
+    assert metrics["shortest_path"] == {"before": 10, "after": 16}
+    final = metrics["agents"]["Dyna"]["final_cumulative_reward"]
+    by_hand = frame[frame.curve == "Dyna"].groupby("run")["reward"].sum().mean()
+    assert final["mean"] == pytest.approx(by_hand)
+    curves = pd.read_csv(workdir / "results/tiny-episodes/curves.csv")
+    assert list(curves.columns) == ["curve", "episode", "mean", "low", "high"] and len(curves) == 3
+    for name in TINY["experiments"]:
+        assert (workdir / f"figures/{name}.png").stat().st_size > 1000
+        assert (workdir / f"figures/{name}.svg").exists()
+        assert (workdir / f"recordings/{name}.rrd").stat().st_size > 1000
+    report = (workdir / "REPORT.md").read_text()
+    assert "tiny-blocking" in report and "figures/tiny-blocking.png" in report
+
+
+@pytest.mark.parametrize(
+    "edit, message",
+    [
+        (lambda p: p["experiments"]["tiny-blocking"].update(maze="no-such-maze"), "experiments.tiny-blocking.maze"),
+        (lambda p: p["experiments"]["tiny-blocking"]["agents"]["Q"].update(agent="sarsa"), "unknown agent 'sarsa'"),
+        (lambda p: p["experiments"]["tiny-blocking"]["agents"]["Q"].update(alpha=3), "experiments.tiny-blocking.agents.Q.alpha"),
+        (lambda p: p["experiments"]["tiny-blocking"].pop("runs"), "experiments.tiny-blocking.runs: missing"),
+        (lambda p: p["experiments"]["tiny-blocking"].update(switch_step=300), "experiments.tiny-blocking.switch_step"),
+        (lambda p: p["experiments"]["tiny-blocking"].update(colour="red"), "experiments.tiny-blocking.colour: unknown key"),
+        (lambda p: p["experiments"]["tiny-episodes"]["agents"]["Dyna"].update(kappa=0.1), "not a parameter of dyna-q"),
+    ],
+)
+def test_bad_params_stop_before_any_simulation(workdir: Path, edit, message):
+    params = yaml.safe_load((workdir / "params.yaml").read_text())
+    edit(params)
+    (workdir / "params.yaml").write_text(yaml.safe_dump(params))
+    proc = stage(workdir, "simulate", "tiny-episodes")  # even another experiment's stage stops
+    assert proc.returncode == 2
+    assert len(proc.stderr.strip().splitlines()) == 1 and "Traceback" not in proc.stderr
+    assert message in proc.stderr
+    assert not (workdir / "results").exists()
+
+
+def test_dvc_yaml_report_reads_every_experiment():
+    params = yaml.safe_load((ROOT / "params.yaml").read_text())
+    dvc = yaml.safe_load((ROOT / "dvc.yaml").read_text())
+    deps = set(dvc["stages"]["report"]["deps"])
+    for name in params["experiments"]:
+        assert f"results/{name}/metrics.json" in deps, name
+    for stage_name in ("simulate", "aggregate", "plot", "record"):
+        assert dvc["stages"][stage_name]["foreach"] == "${experiments}"
+        assert "experiments.${key}" in dvc["stages"][stage_name]["do"].get("params", ["experiments.${key}"])
