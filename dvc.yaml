@@ -37,6 +37,7 @@ stages:
         - experiments.${key}
       outs:
         - results/${key}/curves.csv
+        - results/${key}/cumulative.csv
       metrics:
         - results/${key}/metrics.json
 
@@ -63,8 +64,7 @@ stages:
         - pipeline/record.py
         - latent/record.py
         - latent/recording.py
-        - latent/stats.py
-        - results/${key}/runs.parquet
+        - results/${key}/cumulative.csv
       params:
         - experiments.${key}
       outs:

@@ -16,8 +16,9 @@
   environment: the real transition enters a priority queue when its priority
   ``|R + gamma max Q(S') - Q(S, A)|`` exceeds ``theta``; then up to ``planning_steps`` (n) pairs are
   popped and updated, each queueing its model predecessors whose priority exceeds ``theta``. A pair
-  already queued keeps the higher of its two priorities. As in the book, there is no separate
-  direct update: every Q-update comes off the queue.
+  already queued keeps the higher of its two priorities; equal priorities pop the lower pair index
+  ``s * 4 + a`` first. As in the book, there is no separate direct update: every Q-update comes
+  off the queue, so a transition whose priority never exceeds ``theta`` teaches nothing.
 """
 
 from __future__ import annotations

@@ -50,9 +50,16 @@ def _epsilon_greedy(q, s, epsilon, rng):
     return 3
 
 
+@njit(nogil=True, cache=True, inline="always")
+def _before(pri, a, b):
+    """Heap order: higher priority first; equal priorities pop the lower pair index first."""
+    return pri[a] > pri[b] or (pri[a] == pri[b] and a < b)
+
+
 @njit(nogil=True, cache=True)
 def _heap_push(heap, pos, pri, size, pair, priority):
-    """Insert into an indexed max-heap, or raise the priority of a pair already queued."""
+    """Insert into an indexed max-heap, or raise the priority of a pair already queued
+    (a queued pair keeps the higher of its priorities)."""
     if pos[pair] >= 0:
         if priority <= pri[pair]:
             return size
@@ -63,7 +70,7 @@ def _heap_push(heap, pos, pri, size, pair, priority):
     pri[pair] = priority
     while i > 0:
         parent = (i - 1) >> 1
-        if pri[heap[parent]] >= priority:
+        if not _before(pri, pair, heap[parent]):
             break
         heap[i] = heap[parent]
         pos[heap[i]] = i
@@ -75,20 +82,20 @@ def _heap_push(heap, pos, pri, size, pair, priority):
 
 @njit(nogil=True, cache=True)
 def _heap_pop(heap, pos, pri, size):
+    """Remove and return the first pair in heap order (see :func:`_before`)."""
     top = heap[0]
     pos[top] = -1
     size -= 1
     if size > 0:
         last = heap[size]
-        p = pri[last]
         i = 0
         while True:
             child = 2 * i + 1
             if child >= size:
                 break
-            if child + 1 < size and pri[heap[child + 1]] > pri[heap[child]]:
+            if child + 1 < size and _before(pri, heap[child + 1], heap[child]):
                 child += 1
-            if pri[heap[child]] <= p:
+            if not _before(pri, heap[child], last):
                 break
             heap[i] = heap[child]
             pos[heap[i]] = i

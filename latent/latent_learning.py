@@ -236,7 +236,8 @@ def latent_learning_index(
         if x.ndim != 2 or x.shape[0] == 0:
             raise ValueError(f"errors of group {name} must be a (runs, n_trials) array with runs >= 1")
         errors[name] = x
-    need = {"HR": 2, "HNR-R": onset_trial + 1, "HNR": onset_trial + 1}
+    # HR is read on trial 2 (index_vs_hr) and on trial onset + 1 (hr_same_trial_errors).
+    need = {"HR": max(2, onset_trial + 1), "HNR-R": onset_trial + 1, "HNR": onset_trial + 1}
     for name, x in errors.items():
         if x.shape[1] < need[name]:
             raise ConfigError(

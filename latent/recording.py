@@ -50,14 +50,22 @@ def mean_cumulative(config: RunConfig, length: int, seed: int = 0) -> dict[str, 
 
 
 def trace_for(config: RunConfig, label: str, run_index: int = 0, snapshot_every: int | None = None,
-              with_mean: bool = True) -> AgentTrace:
-    """One run of ``config`` as an :class:`AgentTrace`, against the mean of all its runs."""
+              band: dict[str, np.ndarray] | None = None) -> AgentTrace:
+    """One run of ``config`` as an :class:`AgentTrace`, against the mean of all its runs.
+
+    ``band`` (``mean``/``low``/``high`` per step, e.g. from the pipeline's ``cumulative.csv``) is
+    computed here from the cached batch when not given and there is more than one run.
+    """
     n_cells = load_maze(config.maze).n_states
     if snapshot_every is None:
         length = len(simulate_one(config, run_index).states)
         snapshot_every = snapshot_interval(length, n_cells)
     run = simulate_one(config, run_index, snapshot_every=snapshot_every)
-    band = mean_cumulative(config, len(run.states)) if with_mean and config.runs > 1 else None
+    T = len(run.states)
+    if band is None and config.runs > 1:
+        band = mean_cumulative(config, T)
+    if band is not None:
+        band = {k: np.asarray(band[k], dtype=np.float64)[:T] for k in ("mean", "low", "high")}
     onset = config.reward_from_episode
     return AgentTrace(
         label=label, agent=config.agent, states=run.states, actions=run.actions, rewards=run.rewards,

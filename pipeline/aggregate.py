@@ -1,4 +1,6 @@
-"""Stage ``aggregate``: raw runs -> ``curves.csv`` and ``metrics.json`` (pure functions over arrays).
+"""Stage ``aggregate``: raw runs -> ``curves.csv`` (the figure's table), ``cumulative.csv`` (the
+cumulative-reward band of every curve, which recordings draw) and ``metrics.json``; pure functions
+over ``runs x steps`` arrays.
 
 Definitions (written into ``metrics.json`` beside the numbers):
 
@@ -145,15 +147,24 @@ def episodes_to_plateau(mean_steps: np.ndarray, tolerance: float = 0.1, last: in
     return int(above[-1] + 2) if above.size else 1
 
 
-def aggregate_steps(exp: Experiment, runs: dict[str, CurveRuns], resamples: int, seed: int) -> tuple[pd.DataFrame, dict]:
+def cumulative_curves(exp: Experiment, runs: dict[str, CurveRuns], resamples: int, seed: int) -> pd.DataFrame:
+    """Per curve and step: mean cumulative reward over runs with its 95% bootstrap band."""
+    rows = []
+    for label, c in runs.items():
+        cum = cumulative(c)
+        band = bootstrap_mean_ci(cum, seeded(seed, exp.name, label, "cumulative"), resamples=resamples)
+        rows.append(pd.DataFrame({"curve": label, "step": np.arange(1, cum.shape[1] + 1),
+                                  **{k: band[k] for k in ("mean", "low", "high")}}))
+    return pd.concat(rows, ignore_index=True)
+
+
+def aggregate_steps(exp: Experiment, runs: dict[str, CurveRuns], resamples: int, seed: int) -> dict:
     maze = load_maze(exp.maze)
     world = build_world(maze)
     opened = maze.walls[0] & ~maze.walls[1]
-    rows, agents = [], {}
+    agents = {}
     for label, c in runs.items():
         cum = cumulative(c)
-        band = bootstrap_mean_ci(cum, seeded(seed, exp.name, label, "curve"), resamples=resamples)
-        rows.append(pd.DataFrame({"curve": label, "step": np.arange(1, cum.shape[1] + 1), **{k: band[k] for k in ("mean", "low", "high")}}))
         m = {"final_cumulative_reward": interval(cum[:, -1], seeded(seed, exp.name, label, "final"), resamples)}
         if exp.switch_step:
             gained = cum[:, -1] - cum[:, exp.switch_step - 1]
@@ -165,11 +176,10 @@ def aggregate_steps(exp: Experiment, runs: dict[str, CurveRuns], resamples: int,
                 m["switched_fraction"] = interval(switched(c, exp.switch_step, opened, maze.goal),
                                                   seeded(seed, exp.name, label, "switched"), resamples)
         agents[label] = m
-    metrics = {
+    return {
         "shortest_path": {"before": world.shortest_path_length(0), "after": world.shortest_path_length(1)},
         "agents": agents,
     }
-    return pd.concat(rows, ignore_index=True), metrics
 
 
 def aggregate_episodes(exp: Experiment, runs: dict[str, CurveRuns], resamples: int, seed: int) -> tuple[pd.DataFrame, dict]:
@@ -193,10 +203,15 @@ def aggregate_episodes(exp: Experiment, runs: dict[str, CurveRuns], resamples: i
     return pd.concat(rows, ignore_index=True), {"shortest_path": {"before": optimum}, "agents": agents}
 
 
-def aggregate_experiment(exp: Experiment, frame: pd.DataFrame, resamples: int, seed: int) -> tuple[pd.DataFrame, dict]:
+def aggregate_experiment(exp: Experiment, frame: pd.DataFrame, resamples: int, seed: int) -> tuple[dict[str, pd.DataFrame], dict]:
+    """``({"curves": the figure's table, "cumulative": cumulative-reward bands}, metrics)``.
+
+    For step protocols the figure *is* the cumulative-reward band, so both names hold one table.
+    """
     runs = curve_runs(frame)
+    cumulative_band = cumulative_curves(exp, runs, resamples, seed)
     if exp.kind == "steps":
-        curves, metrics = aggregate_steps(exp, runs, resamples, seed)
+        curves, metrics = cumulative_band, aggregate_steps(exp, runs, resamples, seed)
     elif exp.kind == "episodes":
         curves, metrics = aggregate_episodes(exp, runs, resamples, seed)
     else:
@@ -206,7 +221,7 @@ def aggregate_experiment(exp: Experiment, frame: pd.DataFrame, resamples: int, s
     header = {"experiment": exp.name, "title": exp.title, "kind": exp.kind, "maze": exp.maze,
               "runs": exp.curves[0].config.runs, "switch_step": exp.switch_step,
               "bootstrap": {"resamples": resamples, "level": 0.95}, "definitions": DEFINITIONS}
-    return curves, {**header, **metrics}
+    return {"curves": curves, "cumulative": cumulative_band}, {**header, **metrics}
 
 
 def main(argv: list[str]) -> None:
@@ -218,8 +233,10 @@ def main(argv: list[str]) -> None:
     resamples, seed = bootstrap_settings(params)
     folder = RESULTS / exp.name
     frame = pd.read_parquet(folder / "runs.parquet")
-    curves, metrics = aggregate_experiment(exp, frame, resamples, seed)
-    write_text(folder / "curves.csv", curves.to_csv(index=False, float_format="%.6g"))
+    tables, metrics = aggregate_experiment(exp, frame, resamples, seed)
+    for name, table in tables.items():
+        write_text(folder / f"{name}.csv", table.to_csv(index=False, float_format="%.6g"))
+    curves = tables["curves"]
     write_text(folder / "metrics.json", json.dumps(finite(metrics), indent=2, allow_nan=False) + "\n")
     print(f"{exp.name}: {len(curves)} curve points, metrics for {len(metrics['agents'])} curves")
 

@@ -2,7 +2,8 @@
 ``recordings/<experiment>.rrd``, each curve under its own entity path (see :mod:`latent.record`).
 
 Built from the raw arrays of the runner (run 0 re-simulated alone with Q snapshots: same streams,
-same steps), logged in bulk; the mean over all runs with its band comes from the cached batch.
+same steps), logged in bulk; the mean over all runs with its band is the aggregate stage's
+``cumulative.csv``.
 
     python -m pipeline.record EXPERIMENT
 """
@@ -11,14 +12,21 @@ from __future__ import annotations
 
 import time
 
+import pandas as pd
+
 from latent.errors import ConfigError
 from latent.recording import record, trace_for
-from pipeline.common import RECORDINGS, atomic_write, stage_main
+from pipeline.common import RECORDINGS, RESULTS, atomic_write, stage_main
 from pipeline.experiments import Experiment, load_experiments, load_params
 
 
-def record_experiment(exp: Experiment, path) -> None:
-    traces = [trace_for(c.config, c.label) for c in exp.curves]
+def record_experiment(exp: Experiment, path, cumulative: pd.DataFrame) -> None:
+    """``cumulative`` is the aggregate stage's band table (curve, step, mean, low, high)."""
+    traces = []
+    for c in exp.curves:
+        rows = cumulative[cumulative["curve"] == c.label].sort_values("step")
+        band = {k: rows[k].to_numpy() for k in ("mean", "low", "high")}
+        traces.append(trace_for(c.config, c.label, band=band))
     record(path, exp.maze, exp.switch_step, traces)
 
 
@@ -31,7 +39,8 @@ def main(argv: list[str]) -> None:
     exp = experiments[argv[0]]
     out = RECORDINGS / f"{exp.name}.rrd"
     t0 = time.perf_counter()
-    atomic_write(out, lambda tmp: record_experiment(exp, tmp))
+    cumulative = pd.read_csv(RESULTS / exp.name / "cumulative.csv")
+    atomic_write(out, lambda tmp: record_experiment(exp, tmp, cumulative))
     print(f"{exp.name}: {out} ({out.stat().st_size / 1e6:.1f} MB, {time.perf_counter() - t0:.2f} s)")
 
 

@@ -1,0 +1,67 @@
+"""Pipeline speed, printed: a cold ``dvc repro`` (fresh clone, empty results cache, numba's
+compilation cache warmed first), a no-op repro, and a one-parameter change (which stages re-run).
+
+Targets (issue "reproduction pipeline"): cold repro under 60 s on the 2-core machine; no-op under 5 s;
+changing one experiment's parameter re-runs only that experiment's chain and the report.
+
+    python benchmarks/repro.py [--experiment sb-blocking]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def run(cmd: list[str], cwd: Path, env: dict) -> tuple[float, str]:
+    t0 = time.perf_counter()
+    proc = subprocess.run(cmd, cwd=cwd, env=env, capture_output=True, text=True)
+    seconds = time.perf_counter() - t0
+    if proc.returncode != 0:
+        sys.exit(f"{' '.join(cmd)} failed:\n{proc.stdout}\n{proc.stderr}")
+    return seconds, proc.stdout + proc.stderr
+
+
+def stages_run(output: str) -> list[str]:
+    return re.findall(r"Running stage '([^']+)'", output)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--experiment", default="sb-blocking", help="the experiment whose runs are changed")
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        clone = Path(tmp) / "clone"
+        subprocess.run(["git", "clone", "-q", str(ROOT), str(clone)], check=True)
+        bin_dir = str(Path(sys.executable).parent)
+        env = {**os.environ, "PATH": bin_dir + os.pathsep + os.environ["PATH"], "LATENT_CACHE_DIR": str(Path(tmp) / "cache"),
+               "DVC_NO_ANALYTICS": "1", "PYTHONPATH": str(clone)}
+        warm, _ = run([sys.executable, "-c", "from latent.simulate import RunConfig, warm_up; warm_up(RunConfig('blocking', 'dyna-q', steps=1))"], clone, env)
+        print(f"numba compile (warming its cache, not counted): {warm:.1f} s")
+        cold, out = run(["dvc", "repro", "--force"], clone, env)
+        print(f"cold dvc repro --force: {cold:.1f} s, {len(stages_run(out))} stages run (target < 60 s)")
+        noop, out = run(["dvc", "repro"], clone, env)
+        print(f"no-op dvc repro: {noop:.2f} s, {len(stages_run(out))} stages run (target < 5 s, 0 stages)")
+        params_path = clone / "params.yaml"
+        params = yaml.safe_load(params_path.read_text())
+        params["experiments"][args.experiment]["runs"] -= 1
+        params_path.write_text(yaml.safe_dump(params, sort_keys=False))
+        changed, out = run(["dvc", "repro"], clone, env)
+        ran = stages_run(out)
+        print(f"after changing experiments.{args.experiment}.runs: {changed:.1f} s, re-ran: {', '.join(ran)}")
+        others = [s for s in ran if "@" in s and not s.endswith("@" + args.experiment)]
+        print("only that experiment's chain re-ran" if not others else f"UNEXPECTED: also re-ran {others}")
+
+
+if __name__ == "__main__":
+    main()

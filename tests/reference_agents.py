@@ -1,0 +1,99 @@
+"""A plain-Python transcription of the book's boxed algorithms, for testing the compiled kernel.
+
+Written from Sutton & Barto (2018) pages 131 (Q-learning), 164 (Tabular Dyna-Q), 168 (Dyna-Q+)
+and 170 (Prioritized sweeping) with dicts and lists, sharing no code with ``latent.kernel``.
+It consumes the acting, planning and slip Generators in the order the kernel documents
+(``latent.kernel``): so for the same streams it must produce the very same run, bit for bit.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+MOVES = ((-1, 0), (1, 0), (0, -1), (0, 1))
+
+
+def step_cell(rows, cols, walls, s, a):
+    r, c = divmod(s, cols)
+    nr, nc = r + MOVES[a][0], c + MOVES[a][1]
+    if 0 <= nr < rows and 0 <= nc < cols and not walls[nr * cols + nc]:
+        return nr * cols + nc
+    return s
+
+
+def epsilon_greedy(q, s, epsilon, rng):
+    if epsilon > 0.0 and rng.random() < epsilon:
+        return int(rng.random() * 4.0)
+    values = q[s]
+    best = max(values)
+    ties = [a for a in range(4) if values[a] == best]
+    if len(ties) == 1:
+        return ties[0]
+    return ties[int(rng.random() * len(ties))]
+
+
+def run(agent, maze, *, steps, alpha, gamma, epsilon, k=0, kappa=0.0, theta=0.0, slip=0.0, switch_step=None,
+        act, plan, slip_rng):
+    """Returns (states, actions, next_states, q) as Python lists / a dict-of-lists Q table."""
+    n = maze.rows * maze.cols
+    q = [[0.0] * 4 for _ in range(n)]
+    model: dict[tuple[int, int], tuple[float, int, bool]] = {}
+    order: list[tuple[int, int]] = []  # observed pairs in first-seen order
+    last_tried: dict[tuple[int, int], int] = {}
+    queue: dict[tuple[int, int], float] = {}
+    states, actions, nexts = [], [], []
+    s = maze.start
+    for t in range(1, steps + 1):
+        walls = maze.walls[1] if (switch_step is not None and t > switch_step) else maze.walls[0]
+        a = epsilon_greedy(q, s, epsilon, act)
+        move = a
+        if slip > 0.0 and slip_rng.random() < slip:
+            other = int(slip_rng.random() * 3.0)
+            move = other if other < a else other + 1
+        s2 = step_cell(maze.rows, maze.cols, walls, s, move)
+        terminal = s2 == maze.goal
+        r = 1.0 if terminal else 0.0
+        states.append(s), actions.append(a), nexts.append(s2)
+
+        if agent != "prioritized-sweeping":
+            target = r if terminal else r + gamma * max(q[s2])
+            q[s][a] += alpha * (target - q[s][a])
+        if agent != "q-learning":
+            if agent == "dyna-q+" and not any((s, b) in model for b in range(4)):
+                for b in range(4):  # the footnote: untried actions lead back with reward 0
+                    model[(s, b)] = (0.0, s, False)
+                    last_tried[(s, b)] = 0
+                    order.append((s, b))
+            if (s, a) not in model:
+                order.append((s, a))
+            model[(s, a)] = (r, s2, terminal)
+            last_tried[(s, a)] = t
+        if agent in ("dyna-q", "dyna-q+"):
+            for _ in range(k):
+                ps, pa = order[int(plan.random() * len(order))]
+                pr, pn, pterm = model[(ps, pa)]
+                if agent == "dyna-q+":
+                    pr = pr + kappa * math.sqrt(float(t - last_tried[(ps, pa)]))
+                ptarget = pr if pterm else pr + gamma * max(q[pn])
+                q[ps][pa] += alpha * (ptarget - q[ps][pa])
+        elif agent == "prioritized-sweeping":
+            def insert(pair, priority):
+                if priority > theta and priority > queue.get(pair, -1.0):
+                    queue[pair] = priority
+
+            target = r if terminal else r + gamma * max(q[s2])
+            insert((s, a), abs(target - q[s][a]))
+            for _ in range(k):
+                if not queue:
+                    break
+                ps, pa = max(queue, key=lambda p: (queue[p], -(p[0] * 4 + p[1])))
+                del queue[(ps, pa)]
+                pr, pn, pterm = model[(ps, pa)]
+                q[ps][pa] += alpha * ((pr if pterm else pr + gamma * max(q[pn])) - q[ps][pa])
+                for (ys, yb), (yr, yn, yterm) in model.items():
+                    if yn == ps:
+                        insert((ys, yb), abs((yr if yterm else yr + gamma * max(q[ps])) - q[ys][yb]))
+        s = maze.start if terminal else s2
+    return states, actions, nexts, np.array(q)
