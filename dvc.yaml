@@ -21,7 +21,10 @@ stages:
       params:
         - experiments.${key}
       outs:
-        - results/${key}/runs.parquet
+        # cache: false: the library's results cache already holds these runs (keyed by config);
+        # a second copy in DVC's cache would only cost time and disk.
+        - results/${key}/runs.parquet:
+            cache: false
 
   aggregate:
     foreach: ${experiments}
@@ -29,6 +32,7 @@ stages:
       cmd: python -m pipeline.aggregate ${key}
       deps:
         - pipeline/aggregate.py
+        - pipeline/latent_stage.py
         - latent/stats.py
         - latent/latent_learning.py
         - results/${key}/runs.parquet
@@ -47,6 +51,7 @@ stages:
       cmd: python -m pipeline.plot ${key}
       deps:
         - pipeline/plot.py
+        - pipeline/latent_stage.py
         - results/${key}/curves.csv
         - results/${key}/metrics.json
       plots:
@@ -68,18 +73,50 @@ stages:
       params:
         - experiments.${key}
       outs:
-        - recordings/${key}.rrd
+        - recordings/${key}.rrd:
+            cache: false
+
+  latent-sensitivity:
+    cmd: python -m pipeline.latent_stage sensitivity
+    deps:
+      - pipeline/latent_stage.py
+      - latent/latent_learning.py
+      - latent/stats.py
+      - latent/agents.py
+      - latent/cache.py
+      - latent/grid.py
+      - latent/kernel.py
+      - latent/mazes.py
+      - latent/simulate.py
+      - latent/world.py
+      - latent/maps
+    params:
+      - bootstrap
+      - latent_sensitivity
+    outs:
+      - results/latent-sensitivity/sensitivity.csv
+    metrics:
+      - results/latent-sensitivity/metrics.json
+    plots:
+      - figures/latent-sensitivity.png:
+          cache: false
+      - figures/latent-sensitivity.svg:
+          cache: false
 
   report:
     cmd: python -m pipeline.report
     deps:
       - pipeline/report.py
+      - pipeline/latent_stage.py
       # one line per experiment (tests/test_pipeline.py checks this list against params.yaml)
       - results/paper-blocking/metrics.json
       - results/paper-shortcut/metrics.json
       - results/sb-dyna-maze/metrics.json
       - results/sb-blocking/metrics.json
       - results/sb-shortcut/metrics.json
+      - results/latent-tmaze/metrics.json
+      - results/latent-tolman-honzik/metrics.json
+      - results/latent-sensitivity/metrics.json
     outs:
       - REPORT.md:
           cache: false

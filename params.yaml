@@ -67,3 +67,49 @@ experiments:
       Dyna-Q+: {agent: dyna-q+, alpha: 1.0, gamma: 0.95, epsilon: 0.1, planning_steps: 50, kappa: 0.001}
       Dyna-Q: {agent: dyna-q, alpha: 1.0, gamma: 0.95, epsilon: 0.1, planning_steps: 50}
       Q-learning: {agent: q-learning, alpha: 1.0, gamma: 0.95, epsilon: 0.1}
+  # Tolman & Honzik (1930) latent learning: trials (episodes) capped at max_episode_steps; groups
+  # give the first rewarded trial: HR every trial, HNR never (null), HNR-R from trial 11. Agent
+  # settings as paper-blocking (the paper's gamma 0.9 and alpha 0.5; epsilon 0.1; k 10), not tuned.
+  # The caps are safety nets far above a Q = 0 random walk's time to the goal (tmaze: mean 121,
+  # max 856 steps in 2000 trials; tolman-honzik with its one-way doors: mean 452, max 1055), so a
+  # trial is capped only if an agent learns to avoid the goal (Dyna-Q+'s bonus can); max_steps =
+  # episodes x cap never cuts a run short.
+  latent-tmaze:
+    title: "Latent learning (Tolman & Honzik 1930) in the T-maze: alpha 0.5, gamma 0.9, k 10"
+    maze: tmaze
+    episodes: 20
+    max_episode_steps: 2000
+    max_steps: 40000
+    runs: 100
+    seed: 6
+    groups: {HR: 1, HNR: null, HNR-R: 11}
+    agents:
+      Q-learning: {agent: q-learning, alpha: 0.5, gamma: 0.9, epsilon: 0.1}
+      Dyna-Q: {agent: dyna-q, alpha: 0.5, gamma: 0.9, epsilon: 0.1, planning_steps: 10}
+      Dyna-Q+: {agent: dyna-q+, alpha: 0.5, gamma: 0.9, epsilon: 0.1, planning_steps: 10, kappa: 0.0001}
+  latent-tolman-honzik:
+    title: "Latent learning (Tolman & Honzik 1930) in the 14-unit maze: alpha 0.5, gamma 0.9, k 10"
+    maze: tolman-honzik
+    episodes: 20
+    max_episode_steps: 10000
+    max_steps: 200000
+    runs: 100
+    seed: 7
+    groups: {HR: 1, HNR: null, HNR-R: 11}
+    agents:
+      Q-learning: {agent: q-learning, alpha: 0.5, gamma: 0.9, epsilon: 0.1}
+      Dyna-Q: {agent: dyna-q, alpha: 0.5, gamma: 0.9, epsilon: 0.1, planning_steps: 10}
+      Dyna-Q+: {agent: dyna-q+, alpha: 0.5, gamma: 0.9, epsilon: 0.1, planning_steps: 10, kappa: 0.0001}
+
+# How the latent-learning index of Dyna-Q varies with k and with the length of the unrewarded
+# phase (schema: pipeline/latent_stage.py parse_sensitivity).
+latent_sensitivity:
+  mazes: [tmaze, tolman-honzik]
+  agent: {agent: dyna-q, alpha: 0.5, gamma: 0.9, epsilon: 0.1, planning_steps: 10}
+  ks: [0, 1, 5, 10, 50]
+  onsets: [3, 6, 11, 16]
+  onset: 11
+  trials: 20
+  runs: 100
+  seed: 8
+  max_episode_steps: {tmaze: 2000, tolman-honzik: 10000}

@@ -71,8 +71,10 @@ def canonical_json(data) -> str:
 
 def config_key(config: RunConfig) -> str:
     world = world_for(config)
+    maze = world.maze
     maze_digest = hashlib.sha256(
-        world.maze.walls.tobytes() + np.array([world.maze.rows, world.maze.cols, world.maze.start, world.maze.goal]).tobytes()
+        maze.walls.tobytes() + maze.doors.astype(np.int8).tobytes()
+        + np.array([maze.rows, maze.cols, maze.start, maze.goal], dtype=np.int64).tobytes()
     ).hexdigest()
     payload = {"config": config.canonical(), "maze_sha256": maze_digest, "code": code_version()}
     return hashlib.sha256(canonical_json(payload).encode()).hexdigest()

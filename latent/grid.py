@@ -4,6 +4,10 @@ Cells are numbered ``s = row * cols + col``. Actions are 0 up, 1 down, 2 left, 3
 A move into a wall or off the grid leaves the agent where it is. A wall blocks *entry*, not exit:
 the row of a wall cell in a transition table is filled like any other, so an agent standing on a
 cell at the moment it becomes a wall can step out of it.
+
+A one-way door (``doors[s] = a``, -1 elsewhere) is a free cell that can be entered and left only
+by moving in direction ``a``: a passage that cannot be retraced, like the doors between the units
+of Tolman & Honzik's maze. Any other move into or out of it leaves the agent in place.
 """
 
 from __future__ import annotations
@@ -17,17 +21,20 @@ ACTION_DELTAS: tuple[tuple[int, int], ...] = ((-1, 0), (1, 0), (0, -1), (0, 1))
 N_ACTIONS = 4
 
 
-def transition_table(rows: int, cols: int, walls: np.ndarray) -> np.ndarray:
+def transition_table(rows: int, cols: int, walls: np.ndarray, doors: np.ndarray | None = None) -> np.ndarray:
     """``next_state[s, a]`` for every cell (walls included: see the module docstring)."""
     walls = np.asarray(walls, dtype=bool).reshape(rows * cols)
+    doors = np.full(rows * cols, -1) if doors is None else np.asarray(doors).reshape(rows * cols)
     table = np.empty((rows * cols, N_ACTIONS), dtype=np.int32)
     for r in range(rows):
         for c in range(cols):
             s = r * cols + c
             for a, (dr, dc) in enumerate(ACTION_DELTAS):
                 nr, nc = r + dr, c + dc
-                inside = 0 <= nr < rows and 0 <= nc < cols
-                table[s, a] = nr * cols + nc if inside and not walls[nr * cols + nc] else s
+                n = nr * cols + nc
+                allowed = (0 <= nr < rows and 0 <= nc < cols and not walls[n]
+                           and doors[s] in (-1, a) and doors[n] in (-1, a))
+                table[s, a] = n if allowed else s
     return table
 
 

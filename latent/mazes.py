@@ -9,6 +9,8 @@ Map format (one character per cell, one line per row; every row the same length)
 ``G`` goal (exactly one)
 ``X`` free before the switch, wall after it ("closes")
 ``O`` wall before the switch, free after it ("opens")
+``^`` one-way door: a free cell entered and left only moving up
+``v`` likewise down; ``<`` left; ``>`` right
 ====  ===================================================================
 
 Lines beginning with ``;`` are comments (built-in maps cite their source there); blank lines
@@ -16,8 +18,9 @@ before or after the grid are ignored. The switch *step* is not part of the map: 
 the experiment config, so the blocking and shortcut problems differ only in their map data.
 
 Bad maps raise :class:`~latent.errors.MazeError` with one line ``file:line:col: problem`` for an
-unknown character, ragged rows, a missing or repeated start or goal, or a goal that cannot be
-reached from the start before or after the switch.
+unknown character, ragged rows, a missing or repeated start or goal, a goal that cannot be
+reached from the start before or after the switch, or a cell the agent can reach but not leave
+towards the goal (only one-way doors can make one).
 """
 
 from __future__ import annotations
@@ -29,10 +32,11 @@ from pathlib import Path
 import numpy as np
 
 from latent.errors import MazeError
-from latent.grid import bfs_distances, transition_table
+from latent.grid import bfs_distances, reverse_bfs_distances, transition_table
 
 FREE, WALL, START, GOAL, CLOSES, OPENS = ".", "#", "S", "G", "X", "O"
-CELL_CHARS = {FREE, WALL, START, GOAL, CLOSES, OPENS}
+DOORS = "^v<>"  # in the order of the actions: up, down, left, right
+CELL_CHARS = {FREE, WALL, START, GOAL, CLOSES, OPENS, *DOORS}
 COMMENT = ";"
 
 
@@ -48,6 +52,15 @@ class Maze:
     walls: np.ndarray  # (2, rows * cols) bool: walls[phase, cell]
     header: str = ""
     source: str = ""
+    doors: np.ndarray | None = None  # (rows * cols,) int8: the one direction of a door cell, -1 elsewhere
+
+    def __post_init__(self) -> None:
+        if self.doors is None:
+            object.__setattr__(self, "doors", np.full(self.rows * self.cols, -1, dtype=np.int8))
+
+    def table(self, phase: int) -> np.ndarray:
+        """The transition table of one phase (see :mod:`latent.grid`)."""
+        return transition_table(self.rows, self.cols, self.walls[phase], self.doors)
 
     @property
     def n_states(self) -> int:
@@ -68,7 +81,8 @@ class Maze:
             row = []
             for c in range(self.cols):
                 s = r * self.cols + c
-                row.append(START if s == self.start else GOAL if s == self.goal else WALL if self.walls[phase, s] else FREE)
+                row.append(START if s == self.start else GOAL if s == self.goal else WALL if self.walls[phase, s]
+                           else DOORS[self.doors[s]] if self.doors[s] >= 0 else FREE)
             out.append("".join(row))
         return out
 
@@ -122,6 +136,7 @@ def parse_maze(text: str, *, name: str = "maze", source: str = "<map>") -> Maze:
     goals: list[tuple[int, int, int]] = []
     rows = len(grid)
     walls = np.zeros((2, rows * width), dtype=bool)
+    doors = np.full(rows * width, -1, dtype=np.int8)
     for r, (lineno, line) in enumerate(grid):
         if len(line) != width:
             raise MazeError(
@@ -132,7 +147,7 @@ def parse_maze(text: str, *, name: str = "maze", source: str = "<map>") -> Maze:
             s = r * width + c
             if ch not in CELL_CHARS:
                 raise MazeError(
-                    f"{source}:{lineno}:{c + 1}: unknown character {ch!r} (expected one of . # S G X O)"
+                    f"{source}:{lineno}:{c + 1}: unknown character {ch!r} (expected one of . # S G X O ^ v < >)"
                 )
             if ch == WALL:
                 walls[:, s] = True
@@ -144,6 +159,8 @@ def parse_maze(text: str, *, name: str = "maze", source: str = "<map>") -> Maze:
                 starts.append((lineno, c + 1, s))
             elif ch == GOAL:
                 goals.append((lineno, c + 1, s))
+            elif ch in DOORS:
+                doors[s] = DOORS.index(ch)
     for what, found in (("start 'S'", starts), ("goal 'G'", goals)):
         if not found:
             raise MazeError(f"{source}:{grid[0][0]}:1: no {what} in the grid")
@@ -152,11 +169,16 @@ def parse_maze(text: str, *, name: str = "maze", source: str = "<map>") -> Maze:
             raise MazeError(f"{source}:{lineno}:{col}: more than one {what} (first at line {found[0][0]})")
     start, goal = starts[0][2], goals[0][2]
     maze = Maze(name=name, rows=rows, cols=width, start=start, goal=goal, walls=walls,
-                header="\n".join(header), source=source)
+                header="\n".join(header), source=source, doors=doors)
     g_line, g_col, _ = goals[0]
     for phase in (0, 1) if maze.changes else (0,):
-        dist = bfs_distances(transition_table(rows, width, walls[phase]), start)
-        if dist[goal] < 0:
-            when = "" if not maze.changes else (" before the switch" if phase == 0 else " after the switch")
+        when = "" if not maze.changes else (" before the switch" if phase == 0 else " after the switch")
+        table = maze.table(phase)
+        reach = bfs_distances(table, start)
+        if reach[goal] < 0:
             raise MazeError(f"{source}:{g_line}:{g_col}: goal unreachable from the start{when}")
+        trapped = np.flatnonzero((reach >= 0) & (reverse_bfs_distances(table, goal) < 0))
+        if trapped.size:
+            r, c = divmod(int(trapped[0]), width)
+            raise MazeError(f"{source}:{grid[r][0]}:{c + 1}: an agent can reach this cell but never the goal from it{when}")
     return maze

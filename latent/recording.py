@@ -58,7 +58,7 @@ def trace_for(config: RunConfig, label: str, run_index: int = 0, snapshot_every:
     """
     n_cells = load_maze(config.maze).n_states
     if snapshot_every is None:
-        length = len(simulate_one(config, run_index).states)
+        length = config.steps if config.steps is not None else len(simulate_one(config, run_index).states)
         snapshot_every = snapshot_interval(length, n_cells)
     run = simulate_one(config, run_index, snapshot_every=snapshot_every)
     T = len(run.states)

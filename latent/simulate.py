@@ -21,7 +21,6 @@ import numpy as np
 
 from latent.agents import AGENT_CODES, AgentParams
 from latent.errors import ConfigError
-from latent.kernel import run_kernel
 from latent.mazes import Maze, load_maze
 from latent.world import World, build_world
 
@@ -109,6 +108,10 @@ class RunResult:
     updates: np.ndarray
     q_final: np.ndarray
     seconds: float = 0.0
+    # With ``simulate(..., snapshot_every=k)``: (runs, n, S, 4) Q after steps 0, k, 2k, ... of each
+    # run (NaN past a run's end) and the (n,) steps they were taken at. Never cached.
+    q_snapshots: np.ndarray | None = None
+    snapshot_steps: np.ndarray | None = None
 
     @property
     def runs(self) -> int:
@@ -165,6 +168,8 @@ def run_streams(seed: int, run_index: int) -> tuple[np.random.Generator, np.rand
 
 
 def _kernel_call(config: RunConfig, world: World, run_index: int, snapshot_every: int):
+    from latent.kernel import run_kernel  # numba loads only where something is simulated
+
     p = config.params
     q = np.zeros((world.maze.n_states, 4), dtype=np.float64)
     act, plan, slip = run_streams(config.seed, run_index)
@@ -201,17 +206,21 @@ def simulate(
     *,
     workers: int | None = None,
     progress: Callable[[int], None] | None = None,
+    snapshot_every: int = 0,
 ) -> RunResult:
     """All runs of ``config``, spread over ``workers`` threads (default: all cores).
 
-    ``progress`` (if given) is called with 1 after each finished run.
+    ``progress`` (if given) is called with 1 after each finished run. With ``snapshot_every = k``
+    the result also holds every run's Q table initially and after every k-th step.
     """
     config.validate()
+    if isinstance(snapshot_every, bool) or not isinstance(snapshot_every, int) or snapshot_every < 0:
+        raise ConfigError(f"snapshot_every: {snapshot_every!r} must be an integer >= 0")
     world = world_for(config)
     workers = workers or default_workers()
 
     def one(r: int):
-        res = _kernel_call(config, world, r, 0)
+        res = _kernel_call(config, world, r, snapshot_every)
         if progress is not None:
             progress(1)
         return res
@@ -234,6 +243,13 @@ def simulate(
             arr[r, : lengths[r]] = o[i]
         return arr
 
+    q_snapshots = snapshot_steps = None
+    if snapshot_every:
+        n = max(len(o[0][9]) for o in outs)
+        snapshot_steps = np.arange(n, dtype=np.int64) * snapshot_every
+        q_snapshots = np.full((config.runs, n, world.maze.n_states, 4), np.nan)
+        for r, (o, _) in enumerate(outs):
+            q_snapshots[r, : len(o[9])] = o[8]
     return RunResult(
         config=config,
         states=stack(0, np.int32),
@@ -246,6 +262,8 @@ def simulate(
         updates=np.array([o[0][7] for o in outs], dtype=np.int64),
         q_final=np.stack([q for _, q in outs]),
         seconds=seconds,
+        q_snapshots=q_snapshots,
+        snapshot_steps=snapshot_steps,
     )
 
 

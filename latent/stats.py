@@ -7,9 +7,31 @@ from __future__ import annotations
 
 import warnings
 
+from concurrent.futures import ThreadPoolExecutor
+
 import numpy as np
 
 DEFAULT_RESAMPLES = 2000
+_PARALLEL_COLUMNS = 2048  # above this many columns, quantiles are taken in two threads
+
+
+def _quantiles(boot: np.ndarray, qs: tuple[float, float], has_nan: bool) -> np.ndarray:
+    """Column-wise quantiles of ``(resamples, columns)``; the same numbers however it is split.
+
+    NumPy's partition releases the GIL, so wide tables (a curve of thousands of steps) are split
+    into column blocks taken on two threads.
+    """
+    quantile = np.nanquantile if has_nan else np.quantile
+
+    def block(b: np.ndarray) -> np.ndarray:
+        with np.errstate(invalid="ignore"):
+            return quantile(b, qs, axis=0)
+
+    if boot.shape[1] < _PARALLEL_COLUMNS:
+        return block(boot)
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        parts = list(pool.map(block, np.array_split(boot, 2, axis=1)))
+    return np.concatenate(parts, axis=1)
 
 
 def bootstrap_mean_ci(
@@ -41,9 +63,10 @@ def bootstrap_mean_ci(
     with np.errstate(invalid="ignore", divide="ignore"):
         boot = (weights @ values) / (weights @ valid.astype(np.float64))
     tail = (1.0 - level) / 2.0
-    quantile = np.quantile if valid.all() else np.nanquantile
-    with np.errstate(invalid="ignore"):
-        low, high = quantile(boot, [tail, 1.0 - tail], axis=0) if runs > 1 else (mean, mean)
+    if runs > 1:
+        low, high = _quantiles(boot, (tail, 1.0 - tail), has_nan=not valid.all())
+    else:
+        low, high = mean, mean
     shape = x.shape[1:]
     return {
         "mean": np.asarray(mean).reshape(shape),

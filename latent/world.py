@@ -6,6 +6,7 @@ else 0; the episode ends at the goal (no bootstrapping from it) and the agent re
 With ``switch_step = N`` the first N steps use ``next_state[0]`` and every later step
 ``next_state[1]``, wherever the agent is at that moment (not at the next episode end). A wall blocks
 entry, not exit: an agent standing on a cell when it becomes a wall stays there and can step out.
+One-way doors (map characters ``^ v < >``) can be entered and left only in their direction.
 An optional slip probability p sends the move, with probability p, in a uniformly random *other*
 direction; p = 0 (the default and the paper's setting) is deterministic.
 """
@@ -17,7 +18,7 @@ from functools import cached_property
 
 import numpy as np
 
-from latent.grid import ACTION_DELTAS, bfs_distances, shortest_path_cells, transition_table
+from latent.grid import ACTION_DELTAS, bfs_distances, shortest_path_cells
 from latent.mazes import Maze
 
 
@@ -40,7 +41,7 @@ class World:
 
 
 def build_world(maze: Maze) -> World:
-    tables = np.stack([transition_table(maze.rows, maze.cols, maze.walls[p]) for p in (0, 1)])
+    tables = np.stack([maze.table(p) for p in (0, 1)])
     neighbours = np.full((maze.n_states, 5), -1, dtype=np.int32)
     for s in range(maze.n_states):
         r, c = divmod(s, maze.cols)

@@ -5,7 +5,8 @@ over ``runs x steps`` arrays.
 Definitions (written into ``metrics.json`` beside the numbers):
 
 - *cumulative reward* at step t: goals reached in steps 1..t, per run; the curve is the mean over
-  runs with a 95% percentile-bootstrap interval over runs at every step.
+  runs with a 95% percentile-bootstrap interval over runs, at every step of runs up to 1000 steps
+  and at about 1000 evenly spaced steps of longer ones (:func:`step_grid`).
 - *reward after the switch*: cumulative reward at the last step minus that at the switch step.
 - *adapted* (changing mazes): a run adapted if, after the switch, it completed an episode that
   entered a cell opened at the switch: in the blocking maze that is reaching the goal through the
@@ -72,7 +73,7 @@ def curve_runs(frame: pd.DataFrame) -> dict[str, CurveRuns]:
         lengths = np.bincount(runs, minlength=n_runs)
 
         def matrix(col: str) -> np.ndarray:
-            m = np.full((n_runs, width), -1, dtype=np.int64)
+            m = np.full((n_runs, width), -1, dtype=np.int32)
             m[runs, steps] = df[col].to_numpy()
             return m
 
@@ -147,14 +148,25 @@ def episodes_to_plateau(mean_steps: np.ndarray, tolerance: float = 0.1, last: in
     return int(above[-1] + 2) if above.size else 1
 
 
+CURVE_POINTS = 1000  # a cumulative-reward curve is estimated at no more than about this many steps
+
+
+def step_grid(n_steps: int, points: int = CURVE_POINTS) -> np.ndarray:
+    """1-based steps at which a curve is estimated: every step up to ``points`` steps, else step 1,
+    every k-th step and the last (k the smallest stride that fits), so the cost of a bootstrap
+    band does not grow with the run length. Figures and recordings draw straight lines between."""
+    stride = max(1, -(-n_steps // points))
+    return np.unique(np.r_[1, np.arange(stride, n_steps + 1, stride), n_steps])
+
+
 def cumulative_curves(exp: Experiment, runs: dict[str, CurveRuns], resamples: int, seed: int) -> pd.DataFrame:
-    """Per curve and step: mean cumulative reward over runs with its 95% bootstrap band."""
+    """Per curve, on its :func:`step_grid`: mean cumulative reward over runs with its 95% band."""
     rows = []
     for label, c in runs.items():
         cum = cumulative(c)
-        band = bootstrap_mean_ci(cum, seeded(seed, exp.name, label, "cumulative"), resamples=resamples)
-        rows.append(pd.DataFrame({"curve": label, "step": np.arange(1, cum.shape[1] + 1),
-                                  **{k: band[k] for k in ("mean", "low", "high")}}))
+        steps = step_grid(cum.shape[1])
+        band = bootstrap_mean_ci(cum[:, steps - 1], seeded(seed, exp.name, label, "cumulative"), resamples=resamples)
+        rows.append(pd.DataFrame({"curve": label, "step": steps, **{k: band[k] for k in ("mean", "low", "high")}}))
     return pd.concat(rows, ignore_index=True)
 
 

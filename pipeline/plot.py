@@ -12,25 +12,24 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import matplotlib
+import pandas as pd
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import pandas as pd  # noqa: E402
-
-from latent.errors import ConfigError  # noqa: E402
-from pipeline.common import FIGURES, RESULTS, atomic_write, stage_main  # noqa: E402
-
-plt.rcParams.update({"svg.hashsalt": "latent", "font.size": 10, "axes.spines.top": False, "axes.spines.right": False})
-SVG_META = {"Date": None}
-PNG_META = {"Software": None}
+from latent.errors import ConfigError
+from pipeline.common import FIGURES, RESULTS, stage_main
+from pipeline.figures import AGENT_COLOURS, figure, save
 
 
 def plot_experiment(curves: pd.DataFrame, metrics: dict, out_png: Path, out_svg: Path) -> None:
-    fig, ax = plt.subplots(figsize=(6.4, 4.2), dpi=120)
+    with figure((6.4, 4.2)) as fig:
+        _draw(fig.subplots(), curves, metrics)
+        fig.tight_layout()
+        save(fig, out_png, out_svg)
+
+
+def _draw(ax, curves: pd.DataFrame, metrics: dict) -> None:
     x = "step" if "step" in curves.columns else "episode"
     for label, df in curves.groupby("curve", sort=False):
-        (line,) = ax.plot(df[x], df["mean"], label=label, lw=1.6)
+        (line,) = ax.plot(df[x], df["mean"], label=label, lw=1.6, color=AGENT_COLOURS.get(label))
         ax.fill_between(df[x], df["low"], df["high"], color=line.get_color(), alpha=0.2, lw=0)
     if x == "step":
         ax.set_xlabel("Time steps")
@@ -53,10 +52,6 @@ def plot_experiment(curves: pd.DataFrame, metrics: dict, out_png: Path, out_svg:
         ax.set_ylim(optimum - 4, min(800, curves.loc[curves[x] >= 2, "high"].max() * 1.05))
         ax.legend(loc="upper right", frameon=False)
     ax.set_title(f"{metrics['title']} ({metrics['runs']} runs, 95% CI)", fontsize=9)
-    fig.tight_layout()
-    atomic_write(out_png, lambda tmp: fig.savefig(tmp, format="png", metadata=PNG_META))
-    atomic_write(out_svg, lambda tmp: fig.savefig(tmp, format="svg", metadata=SVG_META))
-    plt.close(fig)
 
 
 def main(argv: list[str]) -> None:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import time
 
+import numpy as np
 import pandas as pd
 
 from latent.errors import ConfigError
@@ -25,7 +26,9 @@ def record_experiment(exp: Experiment, path, cumulative: pd.DataFrame) -> None:
     traces = []
     for c in exp.curves:
         rows = cumulative[cumulative["curve"] == c.label].sort_values("step")
-        band = {k: rows[k].to_numpy() for k in ("mean", "low", "high")}
+        # The band is estimated on a step grid; the viewer draws it per step, straight between.
+        every_step = np.arange(1, int(rows["step"].max()) + 1)
+        band = {k: np.interp(every_step, rows["step"], rows[k]) for k in ("mean", "low", "high")}
         traces.append(trace_for(c.config, c.label, band=band))
     record(path, exp.maze, exp.switch_step, traces)
 

@@ -23,35 +23,42 @@ from pipeline.common import RESULTS, atomic_write, stage_main
 from pipeline.experiments import Experiment, load_experiments, load_params
 
 
-def tidy(curve_label: str, agent_label: str, group: str | None, result: RunResult) -> pd.DataFrame:
-    """One row per (run, step) of one curve, padding dropped."""
-    mask = result.states >= 0
-    runs, steps = np.nonzero(mask)
-    return pd.DataFrame({
-        "curve": curve_label,
-        "agent": agent_label,
-        "group": group or "",
-        "run": runs.astype(np.int32),
-        "step": (steps + 1).astype(np.int32),
-        "state": result.states[mask],
-        "action": result.actions[mask],
-        "reward": result.rewards[mask],
-        "next_state": result.next_states[mask],
-        "episode": result.episodes[mask],
-    })
+COLUMNS = ("state", "action", "reward", "next_state", "episode")
+
+
+def tidy(labels: list[tuple[str, str, str | None]], results: list[RunResult]) -> pd.DataFrame:
+    """One row per (curve, run, step), padding dropped; ``labels[i]`` = (curve, agent, group) of
+    ``results[i]``. The label columns are categorical, built from codes (no string work per row)."""
+    parts: dict[str, list[np.ndarray]] = {name: [] for name in ("code", "run", "step", *COLUMNS)}
+    for code, result in enumerate(results):
+        mask = result.states >= 0
+        runs, steps = np.nonzero(mask)
+        parts["code"].append(np.full(len(runs), code, dtype=np.int16))
+        parts["run"].append(runs.astype(np.int32))
+        parts["step"].append((steps + 1).astype(np.int32))
+        for name, array in zip(COLUMNS, (result.states, result.actions, result.rewards, result.next_states,
+                                         result.episodes)):
+            parts[name].append(array[mask])
+    code = np.concatenate(parts["code"])
+
+    def category(i: int) -> pd.Categorical:
+        names = [label[i] or "" for label in labels]
+        uniques = list(dict.fromkeys(names))
+        return pd.Categorical.from_codes(np.array([uniques.index(n) for n in names], dtype=np.int16)[code], uniques)
+
+    return pd.DataFrame({"curve": category(0), "agent": category(1), "group": category(2),
+                         **{name: np.concatenate(parts[name]) for name in ("run", "step", *COLUMNS)}})
 
 
 def simulate_experiment(experiment: Experiment, progress=None) -> tuple[pd.DataFrame, dict]:
     """All curves of ``experiment`` as one tidy frame, plus how many came from the cache."""
-    frames, hits = [], 0
+    results, hits = [], 0
     for curve in experiment.curves:
         result, hit = cached_simulate(curve.config, progress=progress)
         hits += hit
-        frames.append(tidy(curve.label, curve.agent_label, curve.group, result))
-    frame = pd.concat(frames, ignore_index=True)
-    for name in ("curve", "agent", "group"):
-        frame[name] = frame[name].astype("category")
-    return frame, {"curves": len(experiment.curves), "cache_hits": hits}
+        results.append(result)
+    labels = [(c.label, c.agent_label, c.group) for c in experiment.curves]
+    return tidy(labels, results), {"curves": len(experiment.curves), "cache_hits": hits}
 
 
 def write_results(frame: pd.DataFrame, folder: Path) -> Path:

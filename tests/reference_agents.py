@@ -15,12 +15,16 @@ import numpy as np
 MOVES = ((-1, 0), (1, 0), (0, -1), (0, 1))
 
 
-def step_cell(rows, cols, walls, s, a):
+def step_cell(rows, cols, walls, doors, s, a):
+    """A move; a one-way door cell is entered and left only in its own direction."""
     r, c = divmod(s, cols)
     nr, nc = r + MOVES[a][0], c + MOVES[a][1]
-    if 0 <= nr < rows and 0 <= nc < cols and not walls[nr * cols + nc]:
-        return nr * cols + nc
-    return s
+    if not (0 <= nr < rows and 0 <= nc < cols):
+        return s
+    n = nr * cols + nc
+    if walls[n] or (doors[s] != -1 and doors[s] != a) or (doors[n] != -1 and doors[n] != a):
+        return s
+    return n
 
 
 def epsilon_greedy(q, s, epsilon, rng):
@@ -52,7 +56,7 @@ def run(agent, maze, *, steps, alpha, gamma, epsilon, k=0, kappa=0.0, theta=0.0,
         if slip > 0.0 and slip_rng.random() < slip:
             other = int(slip_rng.random() * 3.0)
             move = other if other < a else other + 1
-        s2 = step_cell(maze.rows, maze.cols, walls, s, move)
+        s2 = step_cell(maze.rows, maze.cols, walls, maze.doors, s, move)
         terminal = s2 == maze.goal
         r = 1.0 if terminal else 0.0
         states.append(s), actions.append(a), nexts.append(s2)

@@ -49,11 +49,12 @@ def test_tmaze_map():
 def test_tolman_honzik_map():
     maze = load_maze("tolman-honzik")
     world = build_world(maze)
-    assert maze.rows <= 15 and maze.cols <= 25
+    assert maze.rows * maze.cols <= 400
     assert not maze.changes
+    assert (maze.doors >= 0).sum() == 13  # a one-way door at the end of every unit but the last
     assert "Tolman" in maze.header and "Honzik" in maze.header and "1930" in maze.header
     assert count_shortest_paths(world.next_state[0], maze.start, maze.goal) == 1
-    assert world.shortest_path_length() == 68
+    assert world.shortest_path_length() == 42
     on_path = world.shortest_path_mask()
     labels = np.full(maze.n_states, -1)
     alleys = blind_alleys(world)

@@ -115,3 +115,23 @@ def test_cli_unknown_maze_and_listing():
         assert name in listing.stdout
     shown = run_cli("show", "blocking")
     assert "shortest path: 10 steps" in shown.stdout and "shortest path: 16 steps" in shown.stdout
+
+
+def test_one_way_doors_by_hand():
+    """``>`` is entered and left only moving right: from (0,2) the way back left is shut."""
+    m = parse_maze("S.>.G")
+    table = m.table(0)
+    up, down, left, right = 0, 1, 2, 3
+    assert table[1, right] == 2 and table[2, right] == 3  # through the door, rightwards
+    assert table[3, left] == 3  # cannot re-enter it from the far side
+    assert table[2, left] == 2  # nor step back out of it
+    assert build_world(m).shortest_path_length() == 4
+    assert m.lines(0) == ["S.>.G"]
+
+
+def test_a_door_that_traps_the_agent_is_rejected(map_file):
+    path = map_file("S.G\n.#.\n<..")
+    with pytest.raises(MazeError) as err:
+        load_maze(path)
+    assert "can reach this cell but never the goal" in str(err.value)
+    assert str(err.value).startswith(path + ":3:")

@@ -45,3 +45,12 @@ def test_streams_are_separate_and_derived_from_the_root_seed():
     assert run_streams(5, 0)[0].random(4).tolist() == draws[0]
     assert run_streams(6, 0)[0].random(4).tolist() != draws[0]
     assert run_streams(5, 1)[0].random(4).tolist() != draws[0]
+
+
+def test_batch_q_snapshots_match_single_runs():
+    batch = simulate(CONFIG, snapshot_every=250)
+    assert batch.snapshot_steps.tolist() == list(range(0, 1501, 250))
+    single = simulate_one(CONFIG, run_index=2, snapshot_every=250)
+    np.testing.assert_array_equal(batch.q_snapshots[2], single.snapshots)
+    np.testing.assert_array_equal(batch.q_snapshots[2, -1], batch.q_final[2])
+    assert (batch.q_snapshots[:, 0] == 0).all()

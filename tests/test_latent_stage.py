@@ -1,0 +1,308 @@
+"""The latent-learning stage: the null result of Q-learning, aggregation end to end, the index,
+the sensitivity stage and the report's computed verdicts."""
+
+from __future__ import annotations
+
+import copy
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from latent.agents import AgentParams
+from latent.errors import ConfigError
+from latent.latent_learning import latent_learning_index
+from latent.mazes import load_maze
+from latent.simulate import RunConfig, simulate_one
+from latent.world import build_world
+from pipeline.aggregate import CurveRuns, curve_runs
+from pipeline.experiments import parse_experiment
+from pipeline.latent_stage import (
+    CachedCurveRuns,
+    aggregate_latent,
+    main,
+    parse_sensitivity,
+    plot_latent,
+    plot_sensitivity,
+    report_section,
+    sensitivity,
+    trial_outcomes,
+)
+from pipeline.simulate import simulate_experiment
+
+TMAZE_FREE = 10  # the 7-cell crossbar (goal included) and the 3-cell stem (start included)
+
+
+def hnr(agent: str, **params) -> RunConfig:
+    """Never rewarded, 20 trials on the T-maze."""
+    return RunConfig(maze="tmaze", agent=agent, params=AgentParams(alpha=0.5, gamma=0.9, epsilon=0.1, **params),
+                     episodes=20, max_episode_steps=2000, reward_from_episode=None, seed=3)
+
+
+# ------------------------------------------------------------------------------ the null result
+
+
+def test_q_learning_never_rewarded_keeps_q_exactly_zero():
+    run = simulate_one(hnr("q-learning"), snapshot_every=1)
+    goal = load_maze("tmaze").goal
+    assert run.n_episodes == 20
+    assert (run.next_states == goal).sum() == 20  # it found the goal every trial ...
+    assert (run.rewards == 0).all()  # ... and was never paid for it
+    assert (run.q_final == 0).all()
+    assert run.snapshots.shape[0] == len(run.states) + 1  # every step, plus the initial table
+    assert (run.snapshots == 0).all()
+
+
+def test_dyna_q_never_rewarded_values_zero_but_model_learned():
+    run = simulate_one(hnr("dyna-q", planning_steps=10), snapshot_every=1)
+    assert (run.q_final == 0).all() and (run.snapshots == 0).all()
+    known = np.flatnonzero(run.model_next >= 0)
+    tried = np.unique(run.states.astype(np.int64) * 4 + run.actions)
+    np.testing.assert_array_equal(known, tried)  # the model holds exactly the pairs tried
+    free = int((~load_maze("tmaze").walls[0]).sum())
+    assert free == TMAZE_FREE
+    assert len(known) >= 0.75 * 4 * (free - 1)  # most pairs of the non-goal cells
+    # and what it holds is the maze: each known pair's next cell is the true one
+    world = build_world(load_maze("tmaze"))
+    s, a = known // 4, known % 4
+    np.testing.assert_array_equal(run.model_next[known], world.next_state[0, s, a])
+
+
+def test_dyna_q_plus_bonus_makes_values_nonzero_before_any_reward():
+    run = simulate_one(hnr("dyna-q+", planning_steps=10, kappa=1e-3), snapshot_every=1)
+    assert (run.rewards == 0).all()
+    assert (run.q_final > 0).any()
+    first_nonzero = int(np.argmax((run.snapshots != 0).any(axis=(1, 2))))
+    assert 0 < first_nonzero < 50
+    # with kappa = 0 the bonus vanishes and so do the values
+    flat = simulate_one(hnr("dyna-q+", planning_steps=10, kappa=0.0), snapshot_every=1)
+    assert (flat.snapshots == 0).all()
+
+
+# ------------------------------------------------------------------------------- aggregation
+
+TINY = {
+    "title": "tiny latent", "maze": "tmaze", "episodes": 5, "max_episode_steps": 2000, "max_steps": 10000,
+    "runs": 4, "seed": 11,
+    "agents": {
+        "Q-learning": {"agent": "q-learning", "alpha": 0.5, "gamma": 0.9, "epsilon": 0.1},
+        "Dyna-Q": {"agent": "dyna-q", "alpha": 0.5, "gamma": 0.9, "epsilon": 0.1, "planning_steps": 5},
+    },
+    "groups": {"HR": 1, "HNR": None, "HNR-R": 3},
+}
+
+
+def finite_numbers(x, path="metrics"):
+    if isinstance(x, dict):
+        for k, v in x.items():
+            yield from finite_numbers(v, f"{path}.{k}")
+    elif isinstance(x, (list, tuple)):
+        for i, v in enumerate(x):
+            yield from finite_numbers(v, f"{path}[{i}]")
+    elif isinstance(x, float):
+        yield path, x
+
+
+@pytest.fixture(scope="module")
+def tiny():
+    exp = parse_experiment("latent-tiny", TINY, "params.yaml: experiments.")
+    frame, _ = simulate_experiment(exp)
+    runs = curve_runs(frame)
+    curves, metrics = aggregate_latent(exp, runs, 200, 5)
+    return exp, runs, curves, metrics
+
+
+def test_aggregate_latent_end_to_end(tiny):
+    exp, runs, curves, metrics = tiny
+    assert list(curves.columns) == ["curve", "agent", "group", "trial", "measure", "mean", "low", "high"]
+    assert len(curves) == 6 * 5 * 2  # curves x trials x measures
+    assert set(curves["measure"]) == {"errors", "steps"} and curves["trial"].min() == 1
+    assert curves[["mean", "low", "high"]].notna().all().all()
+    assert (curves["low"] <= curves["mean"] + 1e-12).all() and (curves["mean"] <= curves["high"] + 1e-12).all()
+    assert metrics["blind_cells"] == 3 and metrics["choice_points"] == 1
+    assert metrics["shortest_path"] == {"before": 6} and metrics["onset_trial"] == 3
+    assert set(metrics["agents"]) == {"Q-learning", "Dyna-Q"}
+    for a in metrics["agents"].values():
+        assert {"index_vs_hr", "index_vs_hnr", "onset_check_vs_hnr", "hnr_r_errors"} <= set(a["index"])
+        assert set(a["groups"]) == {"HR", "HNR", "HNR-R"}
+        for g in a["groups"].values():
+            assert {"errors_trial_onset_plus_1", "steps_last_trial"} <= set(g)
+            assert g["capped_trials"] == 0
+        # HNR and HNR-R share their streams: identical until HNR-R's first reward
+        assert a["index"]["onset_check_vs_hnr"]["mean"] == 0.0
+    json.dumps(metrics, allow_nan=False)  # plain, JSON-serialisable numbers
+    bad = [p for p, v in finite_numbers(metrics) if not np.isfinite(v)]
+    assert not bad, bad
+    # steps curve of HR trial 1 = the mean of the runs' first episode lengths
+    c = runs["Q-learning/HR"]
+    first = [int((c.episodes[r, : c.lengths[r]] == 0).sum()) for r in range(4)]
+    row = curves[(curves["curve"] == "Q-learning/HR") & (curves["measure"] == "steps") & (curves["trial"] == 1)]
+    assert row["mean"].item() == pytest.approx(np.mean(first))
+
+
+def test_cached_curve_runs_give_the_same_numbers(tiny):
+    exp, _, curves, metrics = tiny
+    lazy_curves, lazy_metrics = aggregate_latent(exp, CachedCurveRuns(exp), 200, 5)
+    pd.testing.assert_frame_equal(curves, lazy_curves)
+    assert lazy_metrics == metrics
+
+
+def test_capped_trials_are_counted():
+    raw = {**TINY, "max_episode_steps": 3, "max_steps": 100, "agents": {"Q": TINY["agents"]["Q-learning"]}}
+    exp = parse_experiment("latent-capped", raw, "")
+    _, metrics = aggregate_latent(exp, CachedCurveRuns(exp), 100, 0)
+    for g in metrics["agents"]["Q"]["groups"].values():  # the shortest path is 6: every trial is capped
+        assert g["capped_trials"] == 4 * 5 and g["steps_last_trial"]["mean"] == 3.0
+
+
+def test_trial_outcomes_by_hand():
+    # tmaze goal is cell 6. Run 0: trial 1 = 2 steps capped (cap 2), trial 2 ends at the goal.
+    # Run 1: one trial started, cut off (max_steps) after 1 step: not completed.
+    states = np.array([[24, 17, 24, 17, 10, 3, 4, 5], [24, -1, -1, -1, -1, -1, -1, -1]])
+    nexts = np.array([[17, 24, 17, 10, 3, 4, 5, 6], [17, -1, -1, -1, -1, -1, -1, -1]])
+    eps = np.array([[0, 0, 1, 1, 1, 1, 1, 1], [0, -1, -1, -1, -1, -1, -1, -1]])
+    c = CurveRuns("x", np.zeros_like(states), states, nexts, eps, np.array([8, 1]))
+    n_episodes, capped = trial_outcomes(c, goal=6, cap=2, n_trials=3)
+    assert n_episodes.tolist() == [2, 0]
+    assert capped.tolist() == [[True, False, False], [False, False, False]]
+    # without a cap the trial of 2 steps is not "capped" (it cannot be: it would be unfinished)
+    n_episodes, capped = trial_outcomes(c, goal=6, cap=None, n_trials=3)
+    assert n_episodes.tolist() == [2, 0]
+
+
+def test_bad_groups_name_the_key():
+    for groups, key in (({"HR": 1, "HNR": None}, "HNR-R"), ({"HR": 2, "HNR-R": 3}, "HR"),
+                        ({"HR": 1, "HNR": 4, "HNR-R": 3}, "HNR"), ({"HR": 1, "HNR-R": 3, "X": 1}, "X")):
+        exp = parse_experiment("latent-bad", {**TINY, "groups": groups}, "")
+        with pytest.raises(ConfigError, match=rf"groups\.{key}"):
+            aggregate_latent(exp, {}, 100, 0)
+
+
+# ------------------------------------------------------------------------------------ the index
+
+
+def test_index_hr_needs_the_trial_after_onset():
+    # HR is read on trial onset + 1 too (hr_same_trial_errors): too few HR trials is a ConfigError
+    groups = {"HR": np.ones((2, 2)), "HNR-R": np.ones((2, 4)), "HNR": np.ones((2, 4))}
+    with pytest.raises(ConfigError, match="group HR has 2 trials"):
+        latent_learning_index(groups, 3, np.random.default_rng(0), resamples=10)
+
+
+def test_index_by_hand_unequal_runs():
+    # HR trial 2: runs 4, 2 -> mean 3.  HNR-R trial 3: 1, 1, 4 -> mean 2.  HNR trial 3: 6, 4 -> mean 5.
+    groups = {
+        "HR": np.array([[9.0, 4.0, 0.0], [9.0, 2.0, 0.0]]),
+        "HNR-R": np.array([[9.0, 8.0, 1.0], [9.0, 8.0, 1.0], [9.0, 6.0, 4.0]]),
+        "HNR": np.array([[9.0, 8.0, 6.0], [9.0, 6.0, 4.0]]),
+    }
+    out = latent_learning_index(groups, 2, np.random.default_rng(0), resamples=4000)
+    assert out["index_vs_hr"]["mean"] == pytest.approx(3.0 - 2.0)
+    assert out["index_vs_hnr"]["mean"] == pytest.approx(5.0 - 2.0)
+    assert out["onset_check_vs_hnr"]["mean"] == pytest.approx(7.0 - 22.0 / 3.0)
+    # bootstrap extremes: HR resample means lie in [2, 4], HNR-R's in [1, 4]
+    assert -2.0 <= out["index_vs_hr"]["low"] <= 1.0 <= out["index_vs_hr"]["high"] <= 3.0
+
+
+# --------------------------------------------------------------------------------- sensitivity
+
+AGENT = {"agent": "dyna-q", "alpha": 0.5, "gamma": 0.9, "epsilon": 0.1, "planning_steps": 5}
+
+
+def test_sensitivity_rows_and_shared_runs():
+    stats = {}
+    df = sensitivity("tmaze", AGENT, ks=(0, 5), onsets=(2, 3), trials=5, runs=4, seed=2, max_episode_steps=2000,
+                     onset=3, resamples=200, stats=stats)
+    assert df[["sweep", "k", "onset_trial", "unrewarded_trials"]].values.tolist() == [
+        ["k", 0, 3, 2], ["k", 5, 3, 2], ["onset", 5, 2, 1], ["onset", 5, 3, 2]]
+    # configs: HR, HNR, HNR-R(3) for k = 0 and k = 5, plus HNR-R(2) at k = 5; the rest are shared
+    assert stats["simulated"] + stats["cache_hits"] == 7
+    k5 = df[(df["sweep"] == "k") & (df["k"] == 5)].iloc[0]
+    on3 = df[(df["sweep"] == "onset") & (df["onset_trial"] == 3)].iloc[0]
+    assert k5["index_vs_hnr"] == on3["index_vs_hnr"]  # the same runs
+    assert np.isfinite(df.select_dtypes("number").to_numpy()).all()
+    with pytest.raises(ConfigError, match="trials"):
+        sensitivity("tmaze", AGENT, ks=(0,), onsets=(5,), trials=5, runs=2, seed=0)
+    with pytest.raises(ConfigError, match="agent"):
+        sensitivity("tmaze", {**AGENT, "agent": "q-learning", "planning_steps": 0}, ks=(0,), onsets=(2,), trials=5)
+
+
+SENS = {"mazes": ["tmaze"], "agent": AGENT, "ks": [0, 5], "onsets": [2, 3], "onset": 3, "trials": 5,
+        "runs": {"tmaze": 3}, "seed": 1, "max_episode_steps": 2000}
+
+
+def test_parse_sensitivity_names_bad_keys():
+    ok = parse_sensitivity(SENS)
+    assert ok["runs"] == {"tmaze": 3} and ok["max_episode_steps"] == {"tmaze": 2000}
+    for change, key in (({"ks": [0, -1]}, r"ks\[1\]"), ({"runs": 1}, "runs"), ({"trials": 3}, "trials"),
+                        ({"mazes": ["nope"]}, r"mazes\[0\]"), ({"colour": 1}, "colour"),
+                        ({"agent": {**AGENT, "alpha": 2}}, r"agent\.alpha"), ({"runs": {"dyna-maze": 2}}, r"runs\.dyna-maze"),
+                        ({"max_episode_steps": 0}, "max_episode_steps")):
+        with pytest.raises(ConfigError, match=rf"latent_sensitivity\.{key}") as err:
+            parse_sensitivity({**SENS, **change})
+        assert "\n" not in str(err.value)
+    with pytest.raises(ConfigError, match=r"latent_sensitivity\.seed: missing"):
+        parse_sensitivity({k: v for k, v in SENS.items() if k != "seed"})
+
+
+def test_sensitivity_stage_writes_outputs(tmp_path, monkeypatch):
+    import yaml
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "params.yaml").write_text(yaml.safe_dump({"bootstrap": {"resamples": 200, "seed": 1},
+                                                          "latent_sensitivity": SENS}))
+    main(["sensitivity"])
+    df = pd.read_csv(tmp_path / "results/latent-sensitivity/sensitivity.csv")
+    assert len(df) == 4
+    metrics = json.loads((tmp_path / "results/latent-sensitivity/metrics.json").read_text())
+    assert len(metrics["rows"]) == 4 and metrics["settings"]["runs"] == {"tmaze": 3}
+    assert (tmp_path / "figures/latent-sensitivity.png").stat().st_size > 0
+    assert (tmp_path / "figures/latent-sensitivity.svg").stat().st_size > 0
+    with pytest.raises(ConfigError, match="usage"):
+        main([])
+
+
+# ---------------------------------------------------------------------------- figures, report
+
+
+def test_plot_latent_writes_files(tiny, tmp_path):
+    _, _, curves, metrics = tiny
+    # through CSV, as the plot stage reads it
+    curves.to_csv(tmp_path / "c.csv", index=False)
+    plot_latent(pd.read_csv(tmp_path / "c.csv"), {**metrics, "runs": 4}, "tiny", tmp_path / "a.png", tmp_path / "a.svg")
+    assert (tmp_path / "a.png").stat().st_size > 0 and (tmp_path / "a.svg").read_text().startswith("<?xml")
+
+
+def test_report_verdicts_follow_the_numbers(tiny):
+    exp, _, _, metrics = tiny
+    m = {**copy.deepcopy(metrics), "experiment": "latent-tmaze", "title": "t", "runs": 4, "maze": "tmaze"}
+    text = report_section({"tmaze": m}, None)
+    assert "figures/latent-tmaze.png" in text and "Dyna-Q+" in text and "bonus" in text
+    dyna = m["agents"]["Dyna-Q"]
+    # force the numbers each way and check that the verdict follows
+    dyna["hnr_r_minus_hr"]["trial_onset_plus_1"] = {"mean": -1.0, "low": -2.0, "high": -0.5}
+    assert "Dyna-Q's HNR-R falls to HR's level or below at once (trial 4): **shown**" in report_section({"tmaze": m}, None)
+    dyna["hnr_r_minus_hr"]["trial_onset_plus_1"] = {"mean": 3.0, "low": 2.0, "high": 4.0}
+    assert "at once (trial 4): **refuted**" in report_section({"tmaze": m}, None)
+    q = m["agents"]["Q-learning"]
+    q["index"]["index_vs_hr"] = {"mean": 0.1, "low": -0.5, "high": 0.7}
+    assert "learns like a naive agent once rewarded: **consistent**" in report_section({"tmaze": m}, None)
+    q["index"]["index_vs_hr"] = {"mean": 2.0, "low": 1.0, "high": 3.0}
+    assert "learns like a naive agent once rewarded: **refuted**" in report_section({"tmaze": m}, None)
+    q["index"]["index_vs_hnr"] = {"mean": 1.0, "low": 0.5, "high": 1.5}
+    dyna["index"]["index_vs_hnr"] = {"mean": 5.0, "low": 4.0, "high": 6.0}
+    assert "separates Dyna-Q from Q-learning: **shown**" in report_section({"tmaze": m}, None)
+    dyna["index"]["index_vs_hnr"] = {"mean": 1.2, "low": 0.2, "high": 2.0}
+    assert "separates Dyna-Q from Q-learning: **not shown**" in report_section({"tmaze": m}, None)
+
+
+def test_report_with_sensitivity(tmp_path):
+    df = sensitivity("tmaze", AGENT, ks=(0, 5), onsets=(2, 3), trials=5, runs=4, seed=2, max_episode_steps=2000,
+                     onset=3, resamples=200)
+    plot_sensitivity(df, tmp_path / "s.png", tmp_path / "s.svg")
+    assert (tmp_path / "s.png").stat().st_size > 0
+    sens = {"settings": {"agent": AGENT, "runs": {"tmaze": 4}, "max_episode_steps": {"tmaze": 2000}},
+            "rows": df.to_dict(orient="records")}
+    text = report_section({}, sens)
+    assert "figures/latent-sensitivity.png" in text
+    assert text.count("| tmaze |") == 4
