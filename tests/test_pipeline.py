@@ -168,3 +168,12 @@ def test_dvc_yaml_report_reads_every_experiment():
     for stage_name in ("simulate", "aggregate", "plot", "record"):
         assert dvc["stages"][stage_name]["foreach"] == "${experiments}"
         assert "experiments.${key}" in dvc["stages"][stage_name]["do"].get("params", ["experiments.${key}"])
+
+
+def test_resample_counts_are_multinomial():
+    from latent.stats import resample_counts
+
+    w = resample_counts(np.random.default_rng(3), 5, 4000)
+    assert w.shape == (4000, 5) and (w.sum(axis=1) == 5).all()
+    # Each run's count is Binomial(5, 1/5): mean 1, variance 0.8.
+    assert abs(w.mean() - 1.0) < 0.03 and abs(w.var(axis=0).mean() - 0.8) < 0.06
