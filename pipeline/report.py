@@ -32,6 +32,7 @@ class Check:
     op: str
     b: str | None = None
     value: float | None = None
+    why: str = ""  # the mechanism, printed only when the check does not hold
 
 
 @dataclass(frozen=True)
@@ -56,7 +57,12 @@ CLAIMS: dict[str, Claim] = {
         "Sharma, Latent Learning in Agents, Fig. 6",
         "When a shorter path opens, Dyna finds and uses it and outperforms Q-learning.",
         (Check("Dyna-Q collects more reward after the switch than Q-learning", "reward_after_switch", "Dyna-Q", "gt", "Q-learning"),
-         Check("most Dyna-Q runs switch to the shortcut", "switched_fraction", "Dyna-Q", "at_least", value=0.5),
+         Check("most Dyna-Q runs switch to the shortcut", "switched_fraction", "Dyna-Q", "at_least", value=0.5,
+               why="nothing in Dyna-Q's model says the wall cell has opened: only an exploratory step into it "
+                   "can reveal the shortcut, and a greedy Dyna-Q agent on a well-learned long route rarely takes "
+                   "one there. Sutton & Barto (p. 168) report the same: Dyna-Q never switches to the shortcut. "
+                   "It is Dyna-Q+'s exploration bonus that finds it, so the paper's claim holds for Dyna-Q+, "
+                   "not for plain Dyna-Q"),
          Check("most Dyna-Q+ runs switch to the shortcut", "switched_fraction", "Dyna-Q+", "at_least", value=0.5)),
         "Settings as in paper-blocking, with 6000 steps and the switch at 3000 (Sutton & Barto), kappa 1e-3.",
     ),
@@ -75,7 +81,14 @@ CLAIMS: dict[str, Claim] = {
         "Both Dyna agents find the new path after the block; Dyna-Q+ finds it faster and ends ahead.",
         (Check("Dyna-Q+ gains more reward after the switch than Dyna-Q", "reward_after_switch", "Dyna-Q+", "gt", "Dyna-Q"),
          Check("nearly all Dyna-Q+ runs reach the goal through the new gap", "adapted_fraction", "Dyna-Q+", "at_least", value=0.9),
-         Check("nearly all Dyna-Q runs reach the goal through the new gap", "adapted_fraction", "Dyna-Q", "at_least", value=0.9)),
+         Check("nearly all Dyna-Q runs reach the goal through the new gap", "adapted_fraction", "Dyna-Q", "at_least", value=0.9,
+               why="after the block the values below the wall stay positive for a long time (planning lowers "
+                   "them only by a factor gamma per backup around the loops the model now holds), while the cells "
+                   "beyond the new gap were never visited and are worth 0; a greedy agent that steps into the gap "
+                   "finds nothing better than what it left and turns back, so reaching the goal that way takes a "
+                   "run of exploratory steps through unvisited cells, and within the 2000 steps left many runs "
+                   "never complete it. The book's curve is an average over runs and its text does not say that "
+                   "every run recovers")),
         "The book does not state alpha, k or kappa; alpha 1.0, k 10, kappa 1e-4 are the common reference "
         "implementation's values. Q-learning is our addition.",
     ),
@@ -161,7 +174,8 @@ def experiment_section(name: str, metrics: dict) -> str:
         for check in claim.checks:
             verdict, detail = judge(check, agents)
             verdicts.append(verdict)
-            lines.append(f"- {check.text}: **{VERDICT_WORDS[verdict]}** ({detail}).")
+            lines.append(f"- {check.text}: **{VERDICT_WORDS[verdict]}** ({detail})."
+                         + (f" Why: {check.why}." if check.why and verdict != "yes" else ""))
         lines.append("")
         if all(v == "yes" for v in verdicts):
             summary = "We reproduce this claim: every check above holds with non-overlapping intervals."

@@ -128,10 +128,15 @@ def test_every_stage_end_to_end(workdir: Path):
     assert final["mean"] == pytest.approx(by_hand)
     curves = pd.read_csv(workdir / "results/tiny-episodes/curves.csv")
     assert list(curves.columns) == ["curve", "episode", "mean", "low", "high"] and len(curves) == 3
+    rerun_cli = Path(sys.executable).parent / "rerun"
     for name in TINY["experiments"]:
         assert (workdir / f"figures/{name}.png").stat().st_size > 1000
         assert (workdir / f"figures/{name}.svg").exists()
-        assert (workdir / f"recordings/{name}.rrd").stat().st_size > 1000
+        rrd = workdir / f"recordings/{name}.rrd"
+        assert rrd.stat().st_size > 1000
+        verify = subprocess.run([str(rerun_cli), "rrd", "verify", str(rrd)], capture_output=True, text=True,
+                                env={**os.environ, "CI": "1"})
+        assert verify.returncode == 0, verify.stderr
     report = (workdir / "REPORT.md").read_text()
     assert "tiny-blocking" in report and "figures/tiny-blocking.png" in report
 
