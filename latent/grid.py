@@ -38,38 +38,32 @@ def transition_table(rows: int, cols: int, walls: np.ndarray, doors: np.ndarray 
     return table
 
 
-def bfs_distances(table: np.ndarray, source: int) -> np.ndarray:
-    """Fewest moves from ``source`` to every cell under ``table`` (-1 where unreachable)."""
-    dist = np.full(table.shape[0], -1, dtype=np.int64)
+def _bfs(successors: list[list[int]], source: int) -> np.ndarray:
+    dist = np.full(len(successors), -1, dtype=np.int64)
     dist[source] = 0
     queue = deque([source])
     while queue:
         s = queue.popleft()
-        for nxt in table[s]:
+        for nxt in successors[s]:
             if dist[nxt] < 0:
                 dist[nxt] = dist[s] + 1
-                queue.append(int(nxt))
+                queue.append(nxt)
     return dist
+
+
+def bfs_distances(table: np.ndarray, source: int) -> np.ndarray:
+    """Fewest moves from ``source`` to every cell under ``table`` (-1 where unreachable)."""
+    return _bfs([sorted(set(int(x) for x in row)) for row in table], source)
 
 
 def reverse_bfs_distances(table: np.ndarray, target: int) -> np.ndarray:
     """Fewest moves from every cell to ``target`` (-1 where it cannot be reached)."""
-    n = table.shape[0]
-    preds: list[list[int]] = [[] for _ in range(n)]
-    for s in range(n):
-        for nxt in set(int(x) for x in table[s]):
+    preds: list[list[int]] = [[] for _ in range(table.shape[0])]
+    for s in range(table.shape[0]):
+        for nxt in sorted(set(int(x) for x in table[s])):
             if nxt != s:
                 preds[nxt].append(s)
-    dist = np.full(n, -1, dtype=np.int64)
-    dist[target] = 0
-    queue = deque([target])
-    while queue:
-        s = queue.popleft()
-        for p in preds[s]:
-            if dist[p] < 0:
-                dist[p] = dist[s] + 1
-                queue.append(p)
-    return dist
+    return _bfs(preds, target)
 
 
 def shortest_path_cells(table: np.ndarray, start: int, goal: int) -> np.ndarray:

@@ -21,7 +21,7 @@ import numpy as np
 
 from latent.agents import AGENT_CODES, AgentParams
 from latent.errors import ConfigError
-from latent.mazes import Maze, load_maze
+from latent.mazes import load_maze
 from latent.world import World, build_world
 
 DEFAULT_MAX_STEPS = 5_000_000  # safety cap per run for episode protocols

@@ -28,17 +28,15 @@ from __future__ import annotations
 import json
 import zlib
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from latent.errors import ConfigError
 from latent.mazes import load_maze
 from latent.stats import bootstrap_mean_ci
 from latent.world import build_world
 from pipeline.common import RESULTS, stage_main, write_text
-from pipeline.experiments import Experiment, bootstrap_settings, load_experiments, load_params
+from pipeline.experiments import Experiment, bootstrap_settings, experiment_from_argv, load_params
 
 DEFINITIONS = {
     "cumulative_reward": "goals reached in steps 1..t, mean over runs, 95% percentile bootstrap over runs",
@@ -237,11 +235,8 @@ def aggregate_experiment(exp: Experiment, frame: pd.DataFrame, resamples: int, s
 
 
 def main(argv: list[str]) -> None:
-    if len(argv) != 1:
-        raise ConfigError("usage: python -m pipeline.aggregate EXPERIMENT")
     params = load_params()
-    experiments = load_experiments(params)
-    exp = experiments[argv[0]]
+    exp = experiment_from_argv(argv, "aggregate", params)
     resamples, seed = bootstrap_settings(params)
     folder = RESULTS / exp.name
     frame = pd.read_parquet(folder / "runs.parquet")

@@ -16,11 +16,17 @@ RECORDINGS = Path("recordings")
 
 
 def stage_main(fn: Callable[[list[str]], None]) -> None:
-    """Run a stage; a LatentError becomes one line on stderr and exit code 2."""
+    """Run a stage; a LatentError, or an input an earlier stage should have written, becomes one
+    line on stderr and exit code 2."""
+    stage = Path(sys.argv[0]).stem
     try:
         fn(sys.argv[1:])
     except LatentError as exc:
-        print(f"{Path(sys.argv[0]).stem}: error: {exc}", file=sys.stderr)
+        print(f"{stage}: error: {exc}", file=sys.stderr)
+        raise SystemExit(2) from None
+    except FileNotFoundError as exc:
+        print(f"{stage}: error: {exc.filename}: missing input (run the stage that writes it first, "
+              f"or `dvc repro`)", file=sys.stderr)
         raise SystemExit(2) from None
 
 

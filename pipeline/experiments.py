@@ -119,6 +119,17 @@ def load_experiments(params: dict, path: str = PARAMS_FILE) -> dict[str, Experim
     return {name: parse_experiment(name, raw, f"{path}: experiments.") for name, raw in experiments.items()}
 
 
+def experiment_from_argv(argv: list[str], stage: str, params: dict | None = None) -> Experiment:
+    """The one experiment a per-experiment stage is run for (every experiment is validated)."""
+    if len(argv) != 1:
+        raise ConfigError(f"usage: python -m pipeline.{stage} EXPERIMENT")
+    experiments = load_experiments(load_params() if params is None else params)
+    if argv[0] not in experiments:
+        raise ConfigError(f"{PARAMS_FILE}: experiments.{argv[0]}: no such experiment "
+                          f"(have {', '.join(experiments)})")
+    return experiments[argv[0]]
+
+
 def bootstrap_settings(params: dict, path: str = PARAMS_FILE) -> tuple[int, int]:
     boot = params.get("bootstrap", {})
     resamples, seed = boot.get("resamples", 2000), boot.get("seed", 0)

@@ -14,8 +14,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from latent.errors import ConfigError
 from pipeline.common import FIGURES, RESULTS, stage_main
+from pipeline.experiments import experiment_from_argv
 from pipeline.figures import AGENT_COLOURS, figure, save
 
 
@@ -55,9 +55,7 @@ def _draw(ax, curves: pd.DataFrame, metrics: dict) -> None:
 
 
 def main(argv: list[str]) -> None:
-    if len(argv) != 1:
-        raise ConfigError("usage: python -m pipeline.plot EXPERIMENT")
-    name = argv[0]
+    name = experiment_from_argv(argv, "plot").name
     folder = RESULTS / name
     curves = pd.read_csv(folder / "curves.csv")
     metrics = json.loads((folder / "metrics.json").read_text())

@@ -15,10 +15,9 @@ import time
 import numpy as np
 import pandas as pd
 
-from latent.errors import ConfigError
 from latent.recording import record, trace_for
 from pipeline.common import RECORDINGS, RESULTS, atomic_write, stage_main
-from pipeline.experiments import Experiment, load_experiments, load_params
+from pipeline.experiments import Experiment, experiment_from_argv
 
 
 def record_experiment(exp: Experiment, path, cumulative: pd.DataFrame) -> None:
@@ -34,12 +33,7 @@ def record_experiment(exp: Experiment, path, cumulative: pd.DataFrame) -> None:
 
 
 def main(argv: list[str]) -> None:
-    if len(argv) != 1:
-        raise ConfigError("usage: python -m pipeline.record EXPERIMENT")
-    experiments = load_experiments(load_params())
-    if argv[0] not in experiments:
-        raise ConfigError(f"params.yaml: experiments.{argv[0]}: no such experiment")
-    exp = experiments[argv[0]]
+    exp = experiment_from_argv(argv, "record")
     out = RECORDINGS / f"{exp.name}.rrd"
     t0 = time.perf_counter()
     cumulative = pd.read_csv(RESULTS / exp.name / "cumulative.csv")

@@ -16,11 +16,10 @@ import numpy as np
 import pandas as pd
 
 from latent.cache import cached_simulate
-from latent.errors import ConfigError
 from latent.progress import run_progress
 from latent.simulate import RunResult
 from pipeline.common import RESULTS, atomic_write, stage_main
-from pipeline.experiments import Experiment, load_experiments, load_params
+from pipeline.experiments import Experiment, experiment_from_argv
 
 
 COLUMNS = ("state", "action", "reward", "next_state", "episode")
@@ -68,12 +67,7 @@ def write_results(frame: pd.DataFrame, folder: Path) -> Path:
 
 
 def main(argv: list[str]) -> None:
-    if len(argv) != 1:
-        raise ConfigError("usage: python -m pipeline.simulate EXPERIMENT")
-    experiments = load_experiments(load_params())
-    if argv[0] not in experiments:
-        raise ConfigError(f"params.yaml: experiments.{argv[0]}: no such experiment")
-    experiment = experiments[argv[0]]
+    experiment = experiment_from_argv(argv, "simulate")
     total = sum(c.config.runs for c in experiment.curves)
     with run_progress(total, experiment.name) as progress:
         frame, info = simulate_experiment(experiment, progress)

@@ -128,17 +128,16 @@ CORRIDOR = "S.G"  # cells 0, 1, 2
 def test_q_learning_on_a_corridor_by_hand():
     """alpha=1, gamma=0.9, deterministic: Q(1,right)=1, Q(0,right)=0.9, Q(0,left)=0.81 (stay put),
     Q(1,left)=0.81, Q(1,up)=Q(1,down)=0.9 once every pair has been tried often enough."""
-    from latent.mazes import load_maze  # noqa: F401  (parse path below)
-
     maze = parse_maze(CORRIDOR)
     world = build_world(maze)
-    import tempfile, os
+    import os
+    import tempfile
 
     with tempfile.TemporaryDirectory() as d:
         path = os.path.join(d, "c.txt")
         open(path, "w").write(CORRIDOR)
         q = simulate_one(_config(path, "q-learning", steps=2000, alpha=1.0, gamma=0.9, epsilon=1.0)).q_final
-    up, down, left, right = 0, 1, 2, 3
+    up, left, right = 0, 2, 3
     assert q[1, right] == 1.0
     assert q[0, right] == pytest.approx(0.9)
     assert q[0, left] == pytest.approx(0.81) and q[0, up] == pytest.approx(0.81)

@@ -121,7 +121,7 @@ def test_one_way_doors_by_hand():
     """``>`` is entered and left only moving right: from (0,2) the way back left is shut."""
     m = parse_maze("S.>.G")
     table = m.table(0)
-    up, down, left, right = 0, 1, 2, 3
+    left, right = 2, 3
     assert table[1, right] == 2 and table[2, right] == 3  # through the door, rightwards
     assert table[3, left] == 3  # cannot re-enter it from the far side
     assert table[2, left] == 2  # nor step back out of it

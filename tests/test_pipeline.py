@@ -182,3 +182,10 @@ def test_resample_counts_are_multinomial():
     assert w.shape == (4000, 5) and (w.sum(axis=1) == 5).all()
     # Each run's count is Binomial(5, 1/5): mean 1, variance 0.8.
     assert abs(w.mean() - 1.0) < 0.03 and abs(w.var(axis=0).mean() - 0.8) < 0.06
+
+
+@pytest.mark.parametrize("module", ["simulate", "aggregate", "plot", "record"])
+def test_unknown_experiment_is_one_line_exit_2(workdir: Path, module: str):
+    proc = stage(workdir, module, "no-such-experiment")
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1
