@@ -811,10 +811,9 @@ def _notes(metrics_by_maze: dict[str, dict]) -> str:
         "group is a random walk until the goal is hit." + coverage + " The groups of an agent share random streams "
         "(common random numbers) while the intervals treat them as independent, so intervals of differences are "
         "conservative. Where index vs HR is below 0 for a Dyna agent (HNR-R doing worse after its first reward than "
-        "HR after its first), a likely cause is that Dyna-Q plans on pairs drawn uniformly from its model: ten "
-        "unrewarded trials have filled that model with more pairs than HR's one trial, so each of the k planning "
-        "updates is less likely to fall on the path the new reward flows back along (the inefficiency prioritized "
-        "sweeping, Sutton & Barto section 8.4, was designed to remove)."
+        "HR after its first), a likely cause is that the k planning updates of a step are spread over the whole "
+        "model: ten unrewarded trials have filled it with more pairs, and given each cell more predecessors, than "
+        "HR's one trial, so fewer of those updates carry the new reward back along the path."
     )
 
 
