@@ -179,14 +179,17 @@ def latent_learning_index(
     *,
     resamples: int = DEFAULT_RESAMPLES,
     level: float = 0.95,
+    paired: bool = False,
 ) -> dict:
     """The latent-learning signature of Tolman & Honzik (1930), with bootstrap intervals.
 
     ``errors_by_group`` maps ``"HR"`` (rewarded on every trial), ``"HNR-R"`` (unrewarded until
     trial ``onset_trial``, rewarded from it on; 1-based, default 11 as in the original) and,
     optionally, ``"HNR"`` (never rewarded) to ``(runs, n_trials)`` errors per trial (the
-    ``"errors"`` of :func:`trial_measures`; NaN = trial not reached, left out). Groups are
-    independent (different runs), so they may have different numbers of runs.
+    ``"errors"`` of :func:`trial_measures`; NaN = trial not reached, left out). With
+    ``paired=False`` the groups are treated as independent and may have different numbers of runs;
+    ``paired=True`` is for groups whose run r shares its random streams (the pipeline's: one root
+    seed per experiment), and resamples runs jointly (:func:`latent.stats.bootstrap_diff_ci`).
 
     Which trials to compare. Reward arrives only on entering the goal, at the *end* of a trial.
     So when HNR-R's first rewarded trial (``onset_trial``) starts, nothing has yet been rewarded:
@@ -212,8 +215,8 @@ def latent_learning_index(
 
     Each group entry is ``{"mean", "low", "high", "n"}`` from
     :func:`latent.stats.bootstrap_mean_ci`; each difference is ``{"mean", "low", "high", "n_a",
-    "n_b"}`` from :func:`latent.stats.bootstrap_diff_ci` (runs of each group resampled
-    independently; percentile interval at ``level``). Also returned: ``"trials"``, the 1-based
+    "n_b"}`` from :func:`latent.stats.bootstrap_diff_ci` (runs resampled independently per group,
+    or jointly when ``paired``; percentile interval at ``level``). Also returned: ``"trials"``, the 1-based
     trial used for each group entry, and ``"onset_trial"``. The ``HNR`` entries are omitted when
     that group is not given. ``rng`` is a seeded :class:`numpy.random.Generator` (or an int seed).
     """
@@ -250,19 +253,20 @@ def latent_learning_index(
 
     after = onset_trial + 1
     kw = {"resamples": resamples, "level": level}
+    dkw = {**kw, "paired": paired}
     out: dict = {
         "onset_trial": onset_trial,
         "trials": {"hnr_r_errors": after, "hr_matched_errors": 2, "hr_same_trial_errors": after},
         "hnr_r_errors": _ci(bootstrap_mean_ci(trial("HNR-R", after), rng, **kw)),
         "hr_matched_errors": _ci(bootstrap_mean_ci(trial("HR", 2), rng, **kw)),
         "hr_same_trial_errors": _ci(bootstrap_mean_ci(trial("HR", after), rng, **kw)),
-        "index_vs_hr": _ci(bootstrap_diff_ci(trial("HR", 2), trial("HNR-R", after), rng, **kw)),
+        "index_vs_hr": _ci(bootstrap_diff_ci(trial("HR", 2), trial("HNR-R", after), rng, **dkw)),
     }
     if "HNR" in errors:
         out["trials"]["hnr_same_trial_errors"] = after
         out["hnr_same_trial_errors"] = _ci(bootstrap_mean_ci(trial("HNR", after), rng, **kw))
-        out["index_vs_hnr"] = _ci(bootstrap_diff_ci(trial("HNR", after), trial("HNR-R", after), rng, **kw))
+        out["index_vs_hnr"] = _ci(bootstrap_diff_ci(trial("HNR", after), trial("HNR-R", after), rng, **dkw))
         out["onset_check_vs_hnr"] = _ci(
-            bootstrap_diff_ci(trial("HNR", onset_trial), trial("HNR-R", onset_trial), rng, **kw)
+            bootstrap_diff_ci(trial("HNR", onset_trial), trial("HNR-R", onset_trial), rng, **dkw)
         )
     return out

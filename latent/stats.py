@@ -94,9 +94,15 @@ def bootstrap_diff_ci(
     *,
     resamples: int = DEFAULT_RESAMPLES,
     level: float = 0.95,
+    paired: bool = False,
 ) -> dict[str, np.ndarray]:
-    """Difference of means ``mean(a) - mean(b)`` of two *independent* groups of runs, with a
-    percentile-bootstrap interval.
+    """Difference of means ``mean(a) - mean(b)`` of two groups of runs, with a percentile-bootstrap
+    interval.
+
+    ``paired=True`` is for groups whose run r shares its random streams (common random numbers:
+    the same root seed and run index): the run indices are resampled *jointly*, one draw for both
+    groups, so the interval reflects the pairing instead of treating the groups as independent
+    (which would be conservative). It needs equal run counts.
 
     ``a`` is ``(runs_a, ...)`` and ``b`` ``(runs_b, ...)`` with the same trailing shape; the run
     counts may differ. Each resample draws ``runs_a`` runs of ``a`` and, independently, ``runs_b``
@@ -112,6 +118,9 @@ def bootstrap_diff_ci(
     if x.shape[1:] != y.shape[1:]:
         raise ValueError(f"bootstrap_diff_ci: trailing shapes differ ({x.shape[1:]} vs {y.shape[1:]})")
     shape = x.shape[1:]
+    if paired and x.shape[0] != y.shape[0]:
+        raise ValueError(f"bootstrap_diff_ci: paired groups need equal runs ({x.shape[0]} vs {y.shape[0]})")
+    shared = resample_counts(rng, x.shape[0], resamples) if paired else None
 
     def mean_and_boot(z: np.ndarray):
         flat = z.reshape(z.shape[0], -1)
@@ -119,7 +128,7 @@ def bootstrap_diff_ci(
         values = np.where(valid, flat, 0.0)
         n = valid.sum(axis=0)
         runs = flat.shape[0]
-        weights = resample_counts(rng, runs, resamples)
+        weights = shared if paired else resample_counts(rng, runs, resamples)
         with np.errstate(invalid="ignore", divide="ignore"):
             mean = values.sum(axis=0) / n
             boot = (weights @ values) / (weights @ valid.astype(np.float64))

@@ -15,33 +15,27 @@ Choice of settings (the proposed ``latent-tmaze`` / ``latent-tolman-honzik`` exp
   moves with k.
 - ``max_episode_steps`` is a *safety net*, never part of the protocol, so it must lie far above the
   time a Q = 0 agent (a uniform random walk until the first reward) needs to hit the goal. Measured
-  over 2000 random-walk trials: tmaze mean 121 steps, 99th percentile 516, maximum 856, so the cap
-  is 2,000; tolman-honzik mean 13,900, 99th percentile 53,000, maximum 110,000, so the cap is
-  200,000 (about 14 mean hitting times). A cap that binds turns the protocol into something else:
-  with 2,000 steps on tolman-honzik (measured, 100 runs) Q-learning and Dyna-Q end most trials at
-  the cap, HR is rarely rewarded, the three groups' curves nearly coincide and both indices are
-  about 0 for both agents. Trials that end at the cap are counted in ``metrics["agents"][a]["groups"][g]
-  ["capped_trials"]`` and named in the report. ``max_steps`` is set to ``episodes * cap`` so that it
-  can never cut a run short.
-- The price of the large cap on tolman-honzik is volume: a never-rewarded run is 20 random walks of
-  about 14,000 steps, so the experiment (3 agents x 3 groups x 100 runs) holds about 132 million
-  steps. Measured on the 2-core, 23 GB machine: the ``simulate`` stage takes about 110 s and peaks
-  at 16 GB (a 730 MB ``runs.parquet``), ``pipeline.aggregate`` about 50 s and 18 GB (its tidy
-  frame and int64 ``curve_runs`` matrices hold every curve at once). :class:`CachedCurveRuns`
-  feeds :func:`aggregate_latent` one curve at a time from the cache instead (2.9 GB peak, same
-  numbers bit for bit).
+  over 2000 random-walk trials: tmaze mean 121 steps, maximum 856, so the cap is 2,000;
+  tolman-honzik (with its one-way doors) mean 452, maximum 1055, so the cap is 10,000. A cap that
+  binds turns the protocol into something else (measured on an earlier, door-less version of the
+  14-unit maze whose random walk took about 14,000 steps: with a 2,000-step cap most trials ended at
+  the cap, HR was rarely rewarded and the three groups' curves nearly coincided). Trials that end at
+  the cap are counted in ``metrics["agents"][a]["groups"][g]["capped_trials"]`` and named in the
+  report. ``max_steps`` is set to ``episodes * cap`` so that it can never cut a run short.
+- Why the doors: on the door-less 14-unit maze the experiment held about 132 million steps and
+  needed 16-18 GB and minutes per stage; with one-way doors between units, as Tolman & Honzik's maze
+  had, it holds about 6 million and every stage takes seconds. :class:`CachedCurveRuns` (curve by
+  curve from the cache) remains for much larger protocols.
 
-Known consequence (reported, not tuned away): with Q = 0 the HR group's first trial on
-tolman-honzik is a ~14,000-step random walk that visits almost every cell (98% on average), so
-Dyna's model is nearly complete after trial 1 and ``index_vs_hr`` (HR trial 2 vs HNR-R trial T+1)
-is about 0 for Dyna-Q; ``index_vs_hnr`` (same trial, never rewarded vs rewarded once) separates the
-agents. The sensitivity stage uses fewer runs on tolman-honzik (20 per group) to keep its
-simulation time near 5 s on 2 cores.
+Known consequence (reported, not tuned away): with Q = 0 the HR group's first trial is a random
+walk that visits most cells (83-90% on average), so Dyna's model is nearly complete after trial 1
+and ``index_vs_hr`` (HR trial 2 vs HNR-R trial T+1) cannot be large for a Dyna agent;
+``index_vs_hnr`` (same trial, never rewarded vs rewarded once) separates the agents.
 
 Seeding: every bootstrap takes ``seeded(bootstrap.seed, experiment, label, measure)``. The groups
 of one agent share the root seed (common random numbers), so HNR and HNR-R are step-for-step equal
-until the first reward: the intervals of :func:`latent.latent_learning.latent_learning_index` treat
-groups as independent and are therefore conservative.
+until the first reward, and every difference between groups is bootstrapped paired by run
+(``paired=True`` in :func:`latent.latent_learning.latent_learning_index`).
 
 Stage (sensitivity of the index)::
 
@@ -222,14 +216,18 @@ def aggregate_latent(exp: Experiment, runs: dict[str, CurveRuns], resamples: int
     agents = {}
     for agent, per_group in by_agent.items():
         errors = {g: m["errors"] for g, (_, m, _) in per_group.items()}
-        index = latent_learning_index(errors, onset, seeded(seed, exp.name, agent, "index"), resamples=resamples)
+        # The groups of an agent share the experiment's seed, so run r of each group has the same
+        # random streams: the differences are paired by run.
+        index = latent_learning_index(errors, onset, seeded(seed, exp.name, agent, "index"), resamples=resamples,
+                                      paired=True)
         catch_up = {}
         for name, k in (("trial_onset_plus_1", onset + 1), ("trial_onset_plus_2", onset + 2)):
             if k > n_trials:
                 catch_up[name] = None
                 continue
             d = bootstrap_diff_ci(errors["HNR-R"][:, k - 1], errors["HR"][:, k - 1],
-                                  seeded(seed, exp.name, agent, f"hnr_r_minus_hr_{k}"), resamples=resamples)
+                                  seeded(seed, exp.name, agent, f"hnr_r_minus_hr_{k}"), resamples=resamples,
+                                  paired=True)
             catch_up[name] = {"trial": k, **{key: (int(v) if key.startswith("n") else float(v)) for key, v in d.items()}}
         group_metrics = {}
         for g in GROUPS:
@@ -458,7 +456,7 @@ def sensitivity(
     for sweep, k, t in cases:
         groups = {"HR": errors(k, 1), "HNR": errors(k, None), "HNR-R": errors(k, t)}
         ix = latent_learning_index(groups, t, seeded(bootstrap_seed, SENSITIVITY_NAME, maze, f"k={k}", f"onset={t}"),
-                                   resamples=resamples)
+                                   resamples=resamples, paired=True)  # one seed for all groups: paired runs
         row = {"maze": maze, "agent": agent, "sweep": sweep, "k": k, "onset_trial": t, "unrewarded_trials": t - 1, "runs": runs}
         for name in ("index_vs_hnr", "index_vs_hr"):
             row[name], row[f"{name}_low"], row[f"{name}_high"] = (ix[name][q] for q in ("mean", "low", "high"))
@@ -809,8 +807,8 @@ def _notes(metrics_by_maze: dict[str, dict]) -> str:
         "even when never rewarded (the goal, a terminal state with no bonus beyond it, becomes a place it avoids); its "
         "HNR group is therefore not a reward-free baseline in the same sense. With Q = 0 the first trial of every "
         "group is a random walk until the goal is hit." + coverage + " The groups of an agent share random streams "
-        "(common random numbers) while the intervals treat them as independent, so intervals of differences are "
-        "conservative. Where index vs HR is below 0 for a Dyna agent (HNR-R doing worse after its first reward than "
+        "(common random numbers: run r of HR, HNR and HNR-R starts from the same streams), so every difference "
+        "between groups is bootstrapped paired by run. Where index vs HR is below 0 for a Dyna agent (HNR-R doing worse after its first reward than "
         "HR after its first), a likely cause is that the k planning updates of a step are spread over the whole "
         "model: ten unrewarded trials have filled it with more pairs, and given each cell more predecessors, than "
         "HR's one trial, so fewer of those updates carry the new reward back along the path."

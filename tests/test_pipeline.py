@@ -189,3 +189,17 @@ def test_unknown_experiment_is_one_line_exit_2(workdir: Path, module: str):
     proc = stage(workdir, module, "no-such-experiment")
     assert proc.returncode == 2 and "Traceback" not in proc.stderr
     assert len(proc.stderr.strip().splitlines()) == 1
+
+
+def test_paired_difference_removes_shared_run_variation():
+    """b is a plus exactly 1 in every run: paired, the interval of a - b is the point -1; treated as
+    independent groups it is wide (the runs vary a lot)."""
+    from latent.stats import bootstrap_diff_ci
+
+    a = np.array([0.0, 10.0, 20.0, 30.0, 40.0])
+    paired = bootstrap_diff_ci(a, a + 1, np.random.default_rng(0), paired=True)
+    assert float(paired["mean"]) == float(paired["low"]) == float(paired["high"]) == -1.0
+    independent = bootstrap_diff_ci(a, a + 1, np.random.default_rng(0))
+    assert float(independent["high"]) - float(independent["low"]) > 10
+    with pytest.raises(ValueError):
+        bootstrap_diff_ci(a, a[:3], np.random.default_rng(0), paired=True)
