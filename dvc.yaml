@@ -33,8 +33,14 @@ stages:
       deps:
         - pipeline/aggregate.py
         - pipeline/latent_stage.py
+        - pipeline/experiments.py
+        - pipeline/common.py
         - latent/stats.py
         - latent/latent_learning.py
+        - latent/grid.py
+        - latent/mazes.py
+        - latent/world.py
+        - latent/maps
         - results/${key}/runs.parquet
       params:
         - bootstrap

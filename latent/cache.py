@@ -113,6 +113,9 @@ def load(config: RunConfig, root: Path | None = None) -> RunResult | None:
         blob = path.read_bytes()
     except FileNotFoundError:
         return None
+    except OSError as exc:  # unreadable (a directory, permissions): a miss, never data
+        print(f"latent: cache entry {path} cannot be read ({exc.strerror}); recomputing", file=sys.stderr)
+        return None
     try:
         if not blob.startswith(MAGIC):
             raise ValueError("bad magic")
@@ -124,7 +127,10 @@ def load(config: RunConfig, root: Path | None = None) -> RunResult | None:
             seconds = float(data["seconds"])
     except Exception as exc:  # any unreadable entry is a miss, never data
         print(f"latent: cache entry {path} is corrupt ({exc}); recomputing", file=sys.stderr)
-        path.unlink(missing_ok=True)
+        try:
+            path.unlink(missing_ok=True)
+        except OSError:
+            pass
         return None
     return RunResult(config=config, seconds=seconds, **arrays)
 
@@ -144,5 +150,8 @@ def cached_simulate(
             return hit, True
     result = simulate(config, progress=progress)
     if use_cache:
-        save(result, root)
+        try:
+            save(result, root)
+        except OSError as exc:  # a cache that cannot be written costs speed, not results
+            print(f"latent: warning: cannot write the results cache ({exc}); continuing without it", file=sys.stderr)
     return result, False

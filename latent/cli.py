@@ -10,11 +10,12 @@ import argparse
 import json
 import sys
 from collections.abc import Sequence
+from pathlib import Path
 
 import numpy as np
 
 from latent.agents import AGENTS, AgentParams
-from latent.errors import LatentError
+from latent.errors import ConfigError, LatentError
 from latent.mazes import builtin_names, load_maze
 from latent.world import build_world
 
@@ -46,6 +47,8 @@ def _add_run_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--slip", type=float, default=0.0, help="probability that a move goes another way")
     p.add_argument("--switch-step", type=int, default=None, help="the maze changes after this many steps")
     p.add_argument("--max-episode-steps", type=int, default=None, help="cap on an episode's length")
+    p.add_argument("--max-steps", type=int, default=None,
+                   help="with --episodes: cap on a run's total steps (default 5,000,000)")
 
 
 def config_from_args(args: argparse.Namespace):
@@ -62,6 +65,7 @@ def config_from_args(args: argparse.Namespace):
     load_maze(args.maze)  # a bad map fails here, with its own line and column
     config = RunConfig(maze=args.maze, agent=args.agent, params=params, steps=steps, episodes=args.episodes,
                        switch_step=args.switch_step, slip=args.slip, max_episode_steps=args.max_episode_steps,
+                       max_steps=args.max_steps,
                        runs=args.runs, seed=args.seed)
     config.validate(prefix="--")
     return config
@@ -102,6 +106,11 @@ def cmd_run(args: argparse.Namespace) -> int:
     with run_progress(config.runs, f"{config.agent} on {config.maze}") as progress:
         result, hit = cached_simulate(config, progress=progress, use_cache=not args.no_cache)
     out = summary(result, hit)
+    short = int((result.n_episodes < config.episodes).sum()) if config.episodes else 0
+    if short:
+        print(f"latent: warning: {short} of {config.runs} runs stopped at the step cap before finishing "
+              f"{config.episodes} episodes (the goal may be hard to reach or unreachable from where they were)",
+              file=sys.stderr)
     if args.json:
         print(json.dumps(out))
         return 0
@@ -151,6 +160,11 @@ def cmd_show(args: argparse.Namespace) -> int:
 def cmd_record(args: argparse.Namespace) -> int:
     from latent.recording import record_single
 
+    if args.snapshot_every is not None and args.snapshot_every < 1:
+        raise ConfigError(f"--snapshot-every: {args.snapshot_every} must be an integer >= 1")
+    out = Path(args.output)
+    if out.is_dir():
+        raise ConfigError(f"-o: {out} is a directory; give a file name such as {out / 'run.rrd'}")
     config = config_from_args(args)
     path = record_single(config, args.output, snapshot_every=args.snapshot_every, spawn=args.spawn)
     print(f"wrote {path}")
@@ -183,6 +197,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
+    except OSError as exc:  # an output path that cannot be written, a map that cannot be read
+        target = exc.filename or getattr(args, "output", None) or ""
+        print(f"latent: error: {target}: {exc.strerror or exc}", file=sys.stderr)
+        return EXIT_USAGE
     except LatentError as exc:
         message = str(exc)
         if message.startswith("--"):  # config keys are spelt as the options that set them

@@ -19,8 +19,9 @@ the experiment config, so the blocking and shortcut problems differ only in thei
 
 Bad maps raise :class:`~latent.errors.MazeError` with one line ``file:line:col: problem`` for an
 unknown character, ragged rows, a missing or repeated start or goal, a goal that cannot be
-reached from the start before or after the switch, or a cell the agent can reach but not leave
-towards the goal (only one-way doors can make one).
+reached from the start before or after the switch, a cell the agent can reach but not leave
+towards the goal (only one-way doors can make one), or a cell the agent may stand on at the switch
+from which the changed maze never leads to the goal.
 """
 
 from __future__ import annotations
@@ -171,14 +172,25 @@ def parse_maze(text: str, *, name: str = "maze", source: str = "<map>") -> Maze:
     maze = Maze(name=name, rows=rows, cols=width, start=start, goal=goal, walls=walls,
                 header="\n".join(header), source=source, doors=doors)
     g_line, g_col, _ = goals[0]
+
+    def where(cell: int) -> str:
+        r, c = divmod(int(cell), width)
+        return f"{source}:{grid[r][0]}:{c + 1}"
+
+    reach = {}
     for phase in (0, 1) if maze.changes else (0,):
         when = "" if not maze.changes else (" before the switch" if phase == 0 else " after the switch")
         table = maze.table(phase)
-        reach = bfs_distances(table, start)
-        if reach[goal] < 0:
+        reach[phase] = bfs_distances(table, start) >= 0
+        if not reach[phase][goal]:
             raise MazeError(f"{source}:{g_line}:{g_col}: goal unreachable from the start{when}")
-        trapped = np.flatnonzero((reach >= 0) & (reverse_bfs_distances(table, goal) < 0))
+        to_goal = reverse_bfs_distances(table, goal) >= 0
+        trapped = np.flatnonzero(reach[phase] & ~to_goal)
         if trapped.size:
-            r, c = divmod(int(trapped[0]), width)
-            raise MazeError(f"{source}:{grid[r][0]}:{c + 1}: an agent can reach this cell but never the goal from it{when}")
+            raise MazeError(f"{where(trapped[0])}: an agent can reach this cell but never the goal from it{when}")
+        if phase == 1:
+            # Where the agent may stand when the maze changes: anywhere it could reach before.
+            stranded = np.flatnonzero(reach[0] & ~to_goal)
+            if stranded.size:
+                raise MazeError(f"{where(stranded[0])}: an agent on this cell at the switch can never reach the goal after it")
     return maze

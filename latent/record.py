@@ -238,15 +238,25 @@ def episode_ends(episodes: np.ndarray, next_states: np.ndarray, goal: int) -> np
     return ends.astype(np.int64)
 
 
-def known_action_masks(states: np.ndarray, actions: np.ndarray, n_cells: int) -> tuple[np.ndarray, np.ndarray]:
-    """Which ``(s, a)`` pairs have been tried, as per-cell bitmasks.
+def known_action_masks(states: np.ndarray, actions: np.ndarray, n_cells: int,
+                       whole_cells: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """Which ``(s, a)`` pairs the model holds, as per-cell bitmasks.
 
     Returns ``(steps, masks)``: ``steps`` (K+1,) is 0 followed by the steps at which a pair was
     tried for the first time, ``masks`` (K+1, n_cells) uint8 holds, after that step, bit ``a`` of
-    cell ``s`` set iff action ``a`` has been taken in ``s``.
+    cell ``s`` set iff action ``a`` has been taken in ``s``. With ``whole_cells`` (Dyna-Q+, whose
+    model takes in all four actions of a cell when it is first acted from, the untried ones as
+    stay-put with reward 0: the book's footnote) a cell's four bits are set at its first visit.
     """
     states = np.asarray(states, dtype=np.int64)
     actions = np.asarray(actions, dtype=np.int64)
+    if whole_cells:
+        _, first = np.unique(states, return_index=True)
+        first = np.sort(first)
+        masks = np.zeros((len(first) + 1, n_cells), dtype=np.uint8)
+        masks[np.arange(1, len(first) + 1), states[first]] = 15
+        np.bitwise_or.accumulate(masks, axis=0, out=masks)
+        return np.concatenate([[0], first + 1]).astype(np.int64), masks
     pair = states * 4 + actions
     _, first = np.unique(pair, return_index=True)
     first = np.sort(first)
@@ -591,7 +601,7 @@ def _log_trace(rec, c: _Checked, k: int, *, rows: int, cols: int, goal: int, wal
             known = [ACTION_NAMES[a] for a in range(4) if m >> a & 1]
             ctx.append((m, "known: " + (", ".join(known) if known else "none"), _KNOWN_COLOURS[len(known)]))
         _static(rec, f"{p}/model", rr.AnnotationContext(ctx))
-        ksteps, kmasks = known_action_masks(c.states, c.actions, S)
+        ksteps, kmasks = known_action_masks(c.states, c.actions, S, whole_cells=tr.agent == "dyna-q+")
         _static(rec, f"{p}/model/known", rr.SegmentationImage.from_fields(format=u8, opacity=1.0, draw_order=0.0))
         _send(rec, f"{p}/model/known", idx(ksteps), rr.SegmentationImage.columns(buffer=kmasks))
         if tr.agent == "dyna-q+" and T:

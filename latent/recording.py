@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from latent.cache import cached_simulate
+from latent.errors import LatentError
 from latent.mazes import load_maze
 from latent.record import AgentTrace, write_recording
 from latent.simulate import RunConfig, simulate_one
@@ -89,8 +90,11 @@ def record_single(config: RunConfig, output: str | Path, snapshot_every: int | N
                   run_index: int = 0) -> Path:
     """``latent record``: one run of ``config`` (run ``run_index``, default 0) into ``output``."""
     config.validate()
-    trace = trace_for(config, config.agent, run_index, snapshot_every)
     path = Path(output)
-    path.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise LatentError(f"{path}: cannot create its folder ({exc.strerror})") from None
+    trace = trace_for(config, config.agent, run_index, snapshot_every)
     record(path, config.maze, config.switch_step, [trace], spawn=spawn)
     return path

@@ -191,6 +191,10 @@ def simulate_one(config: RunConfig, run_index: int = 0, snapshot_every: int = 0)
     Identical, step for step, to run ``run_index`` of :func:`simulate` (same streams).
     """
     config.validate()
+    if isinstance(snapshot_every, bool) or not isinstance(snapshot_every, (int, np.integer)) or snapshot_every < 0:
+        raise ConfigError(f"snapshot_every: {snapshot_every!r} must be an integer >= 0")
+    if isinstance(run_index, bool) or not isinstance(run_index, (int, np.integer)) or not 0 <= run_index < config.runs:
+        raise ConfigError(f"run_index: {run_index!r} must be in [0, {config.runs - 1}]")
     out, q = _kernel_call(config, world_for(config), run_index, snapshot_every)
     states, actions, rewards, nexts, episodes, _, n_episodes, updates, snaps, snap_steps, model_next, tried = out
     return SingleRun(states, actions, rewards, nexts, episodes, int(n_episodes), int(updates), q, snaps, snap_steps,

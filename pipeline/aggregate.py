@@ -33,7 +33,7 @@ import numpy as np
 import pandas as pd
 
 from latent.mazes import load_maze
-from latent.stats import bootstrap_mean_ci
+from latent.stats import bootstrap_mean_ci, resample_counts
 from latent.world import build_world
 from pipeline.common import RESULTS, stage_main, write_text
 from pipeline.experiments import Experiment, bootstrap_settings, experiment_from_argv, load_params
@@ -43,7 +43,7 @@ DEFINITIONS = {
     "reward_after_switch": "cumulative reward at the last step minus cumulative reward at the switch step",
     "adapted_fraction": "fraction of runs that, after the switch, completed an episode entering a cell opened at the switch",
     "switched_fraction": "fraction of runs in which at least half of the last 10 episodes completed after the switch entered a cell opened at the switch",
-    "episodes_to_plateau": "first episode from which the mean steps per episode stays within 10% of its mean over the last 10 episodes",
+    "episodes_to_plateau": "first episode from which the mean steps per episode stays within 10% (either side) of its mean over the last 10 episodes; the interval bootstraps runs and recomputes it",
     "steps_per_episode": "steps of episode i, mean over the runs that completed it",
     "first_optimal_episode": "per run, the first episode (1-based) whose length equals the BFS shortest path; runs that never do are left out (see n)",
     "last10_steps_per_episode": "per run, mean steps over its last 10 completed episodes",
@@ -140,10 +140,25 @@ def switched(c: CurveRuns, switch_step: int, opened: np.ndarray, goal: int, last
 
 
 def episodes_to_plateau(mean_steps: np.ndarray, tolerance: float = 0.1, last: int = 10) -> int:
-    """First episode (1-based) from which ``mean_steps`` stays within ``tolerance`` of its final level."""
+    """First episode (1-based) from which ``mean_steps`` stays within ``tolerance`` of its final
+    level (the mean of its last ``last`` episodes), on either side."""
     level = np.nanmean(mean_steps[-last:])
-    above = np.flatnonzero(mean_steps > (1 + tolerance) * level)
-    return int(above[-1] + 2) if above.size else 1
+    outside = np.flatnonzero(np.abs(mean_steps - level) > tolerance * level)
+    return int(outside[-1] + 2) if outside.size else 1
+
+
+def plateau_interval(lengths: np.ndarray, rng: np.random.Generator, resamples: int) -> dict:
+    """:func:`episodes_to_plateau` of the mean curve, with a percentile-bootstrap interval: runs
+    are resampled, each resample's mean curve gives its own plateau episode."""
+    valid = ~np.isnan(lengths)
+    values = np.where(valid, lengths, 0.0)
+    weights = resample_counts(rng, lengths.shape[0], resamples)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mean = values.sum(axis=0) / valid.sum(axis=0)
+        curves = (weights @ values) / (weights @ valid.astype(np.float64))
+    boot = np.array([episodes_to_plateau(c) for c in curves], dtype=np.float64)
+    low, high = np.quantile(boot, [0.025, 0.975])
+    return {"mean": float(episodes_to_plateau(mean)), "low": float(low), "high": float(high), "n": int(lengths.shape[0])}
 
 
 CURVE_POINTS = 1000  # a cumulative-reward curve is estimated at no more than about this many steps
@@ -205,7 +220,7 @@ def aggregate_episodes(exp: Experiment, runs: dict[str, CurveRuns], resamples: i
         first = np.where(hit.any(axis=1), hit.argmax(axis=1) + 1.0, np.nan)
         last10 = np.array([np.nanmean(row[~np.isnan(row)][-10:]) for row in lens])
         agents[label] = {
-            "episodes_to_plateau": episodes_to_plateau(band["mean"]),
+            "episodes_to_plateau": plateau_interval(lens, seeded(seed, exp.name, label, "plateau"), resamples),
             "first_optimal_episode": interval(first, seeded(seed, exp.name, label, "first"), resamples),
             "last10_steps_per_episode": interval(last10, seeded(seed, exp.name, label, "last10"), resamples),
             "episode_2_steps": interval(lens[:, 1], seeded(seed, exp.name, label, "ep2"), resamples) if lens.shape[1] > 1 else None,

@@ -28,6 +28,9 @@ def stage_main(fn: Callable[[list[str]], None]) -> None:
         print(f"{stage}: error: {exc.filename}: missing input (run the stage that writes it first, "
               f"or `dvc repro`)", file=sys.stderr)
         raise SystemExit(2) from None
+    except OSError as exc:
+        print(f"{stage}: error: {exc.filename or ''}: {exc.strerror or exc}", file=sys.stderr)
+        raise SystemExit(2) from None
 
 
 def atomic_write(path: Path, write: Callable[[Path], None]) -> None:

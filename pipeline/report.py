@@ -24,10 +24,11 @@ REPORT = Path("REPORT.md")
 @dataclass(frozen=True)
 class Check:
     """``metric`` of curve ``a`` compared with curve ``b`` (``op`` "gt"/"lt") or a number (``op``
-    "at_least"/"at_most", the threshold in ``value``)."""
+    "at_least"/"at_most", the threshold in ``value``); "lt_eq" holds when a's interval lies at or
+    below b's."""
 
     text: str
-    metric: str
+    metric: str  # every metric is an interval {mean, low, high}: verdicts compare intervals
     a: str
     op: str
     b: str | None = None
@@ -129,7 +130,7 @@ def judge(check: Check, agents: dict) -> tuple[str, str]:
     """(verdict, detail): "yes" when the intervals support the check, "no" when they contradict it,
     "unclear" when they overlap."""
     a = agents.get(check.a, {}).get(check.metric)
-    if a is None:
+    if a is None or a.get("mean") is None:
         return "unclear", f"{check.a}: no {check.metric}"
     if check.op in ("at_least", "at_most"):
         lo, hi = a["low"], a["high"]
@@ -139,10 +140,11 @@ def judge(check: Check, agents: dict) -> tuple[str, str]:
             verdict = "yes" if hi <= check.value else "no" if lo > check.value else "unclear"
         return verdict, f"{check.a} {fmt(a)} vs {check.value:g}"
     b = agents.get(check.b, {}).get(check.metric)
-    if isinstance(a, (int, float)):  # a point measure (e.g. episodes to plateau)
-        ok = {"gt": a > b, "lt": a < b, "lt_eq": a <= b}[check.op]
-        return ("yes" if ok else "no"), f"{check.a} {a:g} vs {check.b} {b:g}"
-    if check.op == "gt":
+    if b is None or b.get("mean") is None:
+        return "unclear", f"{check.b}: no {check.metric}"
+    if check.op == "lt_eq":
+        verdict = "yes" if a["high"] <= b["low"] else "no" if a["low"] > b["high"] else "unclear"
+    elif check.op == "gt":
         verdict = "yes" if a["low"] > b["high"] else "no" if a["high"] < b["low"] else "unclear"
     else:
         verdict = "yes" if a["high"] < b["low"] else "no" if a["low"] > b["high"] else "unclear"

@@ -58,3 +58,27 @@ def test_bad_input_is_one_line_and_exit_2(args, message):
     assert "Traceback" not in proc.stderr
     assert len(proc.stderr.strip().splitlines()) == 1, proc.stderr
     assert message in proc.stderr
+
+
+def test_file_system_trouble_is_one_line(tmp_path):
+    blocker = tmp_path / "a-file"
+    blocker.write_text("not a folder")
+    # An unusable cache costs speed, not the result.
+    proc = run_cli("run", "blocking", "--agent", "dyna-q", "--steps", "50", "--json",
+                   env={"LATENT_CACHE_DIR": str(blocker)})
+    assert proc.returncode == 0 and "cannot write the results cache" in proc.stderr
+    for args, message in (
+        (["-o", str(tmp_path)], "is a directory"),
+        (["-o", str(blocker / "x.rrd")], "cannot create its folder"),
+        (["-o", str(tmp_path / "r.rrd"), "--snapshot-every", "0"], "--snapshot-every"),
+    ):
+        proc = run_cli("record", "blocking", "--agent", "dyna-q", "--steps", "50", *args)
+        assert proc.returncode == 2 and "Traceback" not in proc.stderr, proc.stderr
+        assert len(proc.stderr.strip().splitlines()) == 1 and message in proc.stderr
+
+
+def test_runs_cut_by_the_step_cap_are_reported():
+    cut = run_cli("run", "dyna-maze", "--agent", "dyna-q", "--episodes", "50", "--max-steps", "100", "--runs", "2")
+    assert cut.returncode == 0 and "2 of 2 runs stopped at the step cap" in cut.stderr
+    whole = run_cli("run", "dyna-maze", "--agent", "dyna-q", "--episodes", "3", "--runs", "2")
+    assert whole.returncode == 0 and "warning" not in whole.stderr

@@ -135,3 +135,11 @@ def test_a_door_that_traps_the_agent_is_rejected(map_file):
         load_maze(path)
     assert "can reach this cell but never the goal" in str(err.value)
     assert str(err.value).startswith(path + ":3:")
+
+
+def test_a_switch_that_strands_the_agent_is_rejected(map_file):
+    """The pocket below is reachable before the switch only through X; after it, never left."""
+    path = map_file("S...G\n.####\nX####\n.####")
+    with pytest.raises(MazeError) as err:
+        load_maze(path)
+    assert "at the switch can never reach the goal" in str(err.value)

@@ -102,6 +102,8 @@ def test_judge_reads_intervals():
     assert judge(Check("", "m", "A", "gt", "C"), agents)[0] == "unclear"
     assert judge(Check("", "m", "A", "at_least", value=3.9), agents)[0] == "yes"
     assert judge(Check("", "m", "B", "at_most", value=0.5), agents)[0] == "no"
+    assert judge(Check("", "m", "A", "gt", "renamed"), agents)[0] == "unclear"  # a curve not in the metrics
+    assert judge(Check("", "m", "B", "lt_eq", "A"), agents)[0] == "yes"
 
 
 # --- stages end to end --------------------------------------------------------------------------

@@ -344,6 +344,7 @@ def test_model_logged_for_model_based_agents_only(rec, traces):
     p = f"/{entity_prefix(tr.label)}"
     for t in (1, 9, SWITCH, T):
         known, bmax, bmean = _brute_force_model(tr.states, tr.actions, S, t)
+        known = np.where(known > 0, 15, 0).astype(known.dtype)  # dyna-q+: all four pairs of a visited cell
         logged_known = blob(rec.latest_at(f"{p}/model/known", "SegmentationImage:buffer", t), np.uint8)
         logged_max = blob(rec.latest_at(f"{p}/model/tau_max", "DepthImage:buffer", t), np.float32)
         logged_mean = blob(rec.latest_at(f"{p}/model/tau_mean", "DepthImage:buffer", t), np.float32)
