@@ -31,7 +31,9 @@ experiments:
       Q-learning: {agent: q-learning, alpha: 0.5, gamma: 0.9, epsilon: 0.1}
       Dyna-Q: {agent: dyna-q, alpha: 0.5, gamma: 0.9, epsilon: 0.1, planning_steps: 10}
       Dyna-Q+: {agent: dyna-q+, alpha: 0.5, gamma: 0.9, epsilon: 0.1, planning_steps: 10, kappa: 0.001}
-  # Sutton & Barto Figure 8.2: steps per episode over 50 episodes, n = 0, 5, 50.
+  # Sutton & Barto Figure 8.2: steps per episode over 50 episodes, n = 0, 5, 50. The sb-*
+  # experiments plan as the book's box does (planning_sample: states: a random observed state, then
+  # a random action tried there); the paper-* ones use the project's default, uniform over pairs.
   sb-dyna-maze:
     title: "Dyna maze (Sutton & Barto Fig. 8.2): alpha 0.1, gamma 0.95, epsilon 0.1"
     maze: dyna-maze
@@ -39,9 +41,9 @@ experiments:
     runs: 100
     seed: 3
     agents:
-      "0 planning steps (direct RL only)": {agent: dyna-q, alpha: 0.1, gamma: 0.95, epsilon: 0.1, planning_steps: 0}
-      "5 planning steps": {agent: dyna-q, alpha: 0.1, gamma: 0.95, epsilon: 0.1, planning_steps: 5}
-      "50 planning steps": {agent: dyna-q, alpha: 0.1, gamma: 0.95, epsilon: 0.1, planning_steps: 50}
+      "0 planning steps (direct RL only)": {agent: dyna-q, alpha: 0.1, gamma: 0.95, epsilon: 0.1, planning_steps: 0, planning_sample: states}
+      "5 planning steps": {agent: dyna-q, alpha: 0.1, gamma: 0.95, epsilon: 0.1, planning_steps: 5, planning_sample: states}
+      "50 planning steps": {agent: dyna-q, alpha: 0.1, gamma: 0.95, epsilon: 0.1, planning_steps: 50, planning_sample: states}
   # Sutton & Barto Figure 8.4. The book does not state alpha, k or kappa: alpha 1.0, k 10 and
   # kappa 1e-4 are the common reference implementation's values.
   sb-blocking:
@@ -52,8 +54,8 @@ experiments:
     runs: 100
     seed: 4
     agents:
-      Dyna-Q+: {agent: dyna-q+, alpha: 1.0, gamma: 0.95, epsilon: 0.1, planning_steps: 10, kappa: 0.0001}
-      Dyna-Q: {agent: dyna-q, alpha: 1.0, gamma: 0.95, epsilon: 0.1, planning_steps: 10}
+      Dyna-Q+: {agent: dyna-q+, alpha: 1.0, gamma: 0.95, epsilon: 0.1, planning_steps: 10, planning_sample: states, kappa: 0.0001}
+      Dyna-Q: {agent: dyna-q, alpha: 1.0, gamma: 0.95, epsilon: 0.1, planning_steps: 10, planning_sample: states}
       Q-learning: {agent: q-learning, alpha: 1.0, gamma: 0.95, epsilon: 0.1}
   # Sutton & Barto Figure 8.5: alpha 1.0, k 50, kappa 1e-3 (reference values, as above).
   sb-shortcut:
@@ -64,8 +66,8 @@ experiments:
     runs: 100
     seed: 5
     agents:
-      Dyna-Q+: {agent: dyna-q+, alpha: 1.0, gamma: 0.95, epsilon: 0.1, planning_steps: 50, kappa: 0.001}
-      Dyna-Q: {agent: dyna-q, alpha: 1.0, gamma: 0.95, epsilon: 0.1, planning_steps: 50}
+      Dyna-Q+: {agent: dyna-q+, alpha: 1.0, gamma: 0.95, epsilon: 0.1, planning_steps: 50, planning_sample: states, kappa: 0.001}
+      Dyna-Q: {agent: dyna-q, alpha: 1.0, gamma: 0.95, epsilon: 0.1, planning_steps: 50, planning_sample: states}
       Q-learning: {agent: q-learning, alpha: 1.0, gamma: 0.95, epsilon: 0.1}
   # Tolman & Honzik (1930) latent learning: trials (episodes) capped at max_episode_steps; groups
   # give the first rewarded trial: HR every trial, HNR never (null), HNR-R from trial 11. Agent

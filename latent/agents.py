@@ -3,8 +3,11 @@
 - ``q-learning``: Watkins's one-step tabular Q-learning (Sutton & Barto 2018, section 6.5,
   page 131), epsilon-greedy with ties among maximal actions broken uniformly at random.
 - ``dyna-q``: tabular Dyna-Q (section 8.2, page 164): the direct Q-update, a deterministic
-  last-seen model update, then ``planning_steps`` (k) Q-updates on (s, a) pairs drawn uniformly
-  from those observed so far. With k = 0 it is Q-learning by construction.
+  last-seen model update, then ``planning_steps`` (k) Q-updates. ``planning_sample`` says how each
+  planning (s, a) is drawn: ``"pairs"`` (default, the project's spec) uniformly over the pairs
+  observed so far; ``"states"`` as in the book's box, a random previously observed state, then a
+  random action previously taken in it (states with fewer tried actions are planned relatively
+  more). With k = 0 it is Q-learning by construction.
 - ``dyna-q+``: Dyna-Q with the exploration bonus ``kappa * sqrt(tau)`` added to the modelled reward
   in planning only (section 8.3, page 168), never in real updates or action choice. ``tau`` counts
   real steps since the pair was last tried, on a global clock that never resets. As the book's
@@ -29,14 +32,15 @@ from dataclasses import asdict, dataclass, fields
 from latent.errors import ConfigError
 
 AGENTS: tuple[str, ...] = ("q-learning", "dyna-q", "dyna-q+", "prioritized-sweeping")
+PLANNING_SAMPLES: tuple[str, ...] = ("pairs", "states")
 AGENT_CODES: dict[str, int] = {name: i for i, name in enumerate(AGENTS)}
 
 # Which parameters each agent reads; the others are dropped from its canonical config, so changing
 # kappa never invalidates a cached Q-learning result.
 RELEVANT: dict[str, tuple[str, ...]] = {
     "q-learning": ("alpha", "gamma", "epsilon"),
-    "dyna-q": ("alpha", "gamma", "epsilon", "planning_steps"),
-    "dyna-q+": ("alpha", "gamma", "epsilon", "planning_steps", "kappa"),
+    "dyna-q": ("alpha", "gamma", "epsilon", "planning_steps", "planning_sample"),
+    "dyna-q+": ("alpha", "gamma", "epsilon", "planning_steps", "kappa", "planning_sample"),
     "prioritized-sweeping": ("alpha", "gamma", "epsilon", "planning_steps", "theta"),
 }
 
@@ -51,6 +55,7 @@ class AgentParams:
     planning_steps: int = 0
     kappa: float = 1e-3
     theta: float = 1e-4
+    planning_sample: str = "pairs"
 
     def validate(self, agent: str, prefix: str = "") -> None:
         """Raise ConfigError naming the parameter (after ``prefix``, e.g. ``"exp.params."``)."""
@@ -64,6 +69,8 @@ class AgentParams:
             "kappa": (0.0 <= self.kappa < math.inf, "must be >= 0 and finite"),
             "theta": (0.0 <= self.theta < math.inf, "must be >= 0 and finite"),
         }
+        if self.planning_sample not in PLANNING_SAMPLES:
+            raise ConfigError(f"{prefix}planning_sample: {self.planning_sample!r} must be one of {', '.join(PLANNING_SAMPLES)}")
         for name, (ok, rule) in checks.items():
             value = getattr(self, name)
             if isinstance(value, float) and math.isnan(value):
@@ -96,6 +103,11 @@ class AgentParams:
             if f.name not in values:
                 continue
             value = values[f.name]
+            if f.name == "planning_sample":
+                if value not in PLANNING_SAMPLES:
+                    raise ConfigError(f"{prefix}planning_sample: {value!r} must be one of {', '.join(PLANNING_SAMPLES)}")
+                kwargs[f.name] = value
+                continue
             want_int = f.name == "planning_steps"
             if isinstance(value, bool) or not isinstance(value, (int, float)) or (want_int and not float(value).is_integer()):
                 kind = "an integer" if want_int else "a number"

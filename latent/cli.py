@@ -42,6 +42,8 @@ def _add_run_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--epsilon", type=float, default=0.1)
     p.add_argument("--planning-steps", type=int, default=None,
                    help=f"k (n for prioritized sweeping); default {PLANNING_DEFAULT}; not for q-learning")
+    p.add_argument("--planning-sample", choices=("pairs", "states"), default=None,
+                   help="Dyna planning draws: uniform over observed pairs (default) or the book's state-then-action")
     p.add_argument("--kappa", type=float, default=None, help="Dyna-Q+ bonus weight (default 1e-3)")
     p.add_argument("--theta", type=float, default=None, help="prioritized-sweeping threshold (default 1e-4)")
     p.add_argument("--slip", type=float, default=0.0, help="probability that a move goes another way")
@@ -58,7 +60,8 @@ def config_from_args(args: argparse.Namespace):
     if args.agent != "q-learning":
         values["planning_steps"] = PLANNING_DEFAULT
     # Options the user gave go through as given, so one the agent does not read is an error.
-    given = {"planning_steps": args.planning_steps, "kappa": args.kappa, "theta": args.theta}
+    given = {"planning_steps": args.planning_steps, "kappa": args.kappa, "theta": args.theta,
+             "planning_sample": args.planning_sample}
     values.update({key: v for key, v in given.items() if v is not None})
     params = AgentParams.from_mapping(args.agent, values, prefix="--")
     steps = args.steps if args.steps is not None or args.episodes is not None else 3000

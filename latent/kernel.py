@@ -1,6 +1,6 @@
 """The compiled simulation core: one numba kernel runs one run of any agent.
 
-The kernel is a direct transcription of the boxed algorithms it names (Sutton & Barto 2018:
+The kernel follows the boxed algorithms it names (Sutton & Barto 2018:
 Q-learning p. 131, Tabular Dyna-Q p. 164, Dyna-Q+ p. 168, Prioritized sweeping p. 170) over the
 transition tables of :mod:`latent.world`. It returns raw per-step arrays and never averages.
 
@@ -120,17 +120,18 @@ def _grow3(a, n):
 
 
 # Indices into the int64 ``counters`` array that carries a run's scalar state between chunks.
-T, EPISODE, IN_EPISODE, POSITION, UPDATES, N_OBSERVED, HEAP_SIZE, N_SNAPS = range(8)
+T, EPISODE, IN_EPISODE, POSITION, UPDATES, N_OBSERVED, HEAP_SIZE, N_SNAPS, N_VISITED = range(9)
 
 
 @njit(nogil=True, cache=True)
 def _steps(
     kind, next_state, neighbours, start, goal,
-    alpha, gamma, epsilon, planning_steps, kappa, theta, slip,
+    alpha, gamma, epsilon, planning_steps, kappa, theta, slip, sample_states,
     limit, max_episodes, switch_step, max_episode_steps, reward_from_episode, snapshot_every,
     q, act_rng, plan_rng, slip_rng,
     states, actions, rewards, nexts, episodes, snapshots, snapshot_steps,
     seen, model_next, model_reward, model_terminal, last_tried, observed, visited,
+    visit_order, tried, n_tried,
     heap, heap_pos, heap_pri, counters,
 ):
     """Advance a run until step ``limit`` or ``max_episodes`` episodes; all state lives in arrays.
@@ -146,6 +147,7 @@ def _steps(
     n_observed = counters[N_OBSERVED]
     heap_size = counters[HEAP_SIZE]
     n_snaps = counters[N_SNAPS]
+    n_visited = counters[N_VISITED]
     while t < limit and (max_episodes <= 0 or episode < max_episodes):
         t += 1
         phase = 1 if (switch_step > 0 and t > switch_step) else 0
@@ -171,6 +173,9 @@ def _steps(
             q[s, a] += alpha * (target - q[s, a])
             updates += 1
         if kind != Q_LEARNING:
+            if not visited[s]:
+                visit_order[n_visited] = s
+                n_visited += 1
             if kind == DYNA_Q_PLUS and not visited[s]:
                 # Book footnote: untried actions of a visited state lead back to it with reward 0.
                 for b in range(4):
@@ -183,11 +188,15 @@ def _steps(
                         last_tried[other_pair] = 0
                         observed[n_observed] = other_pair
                         n_observed += 1
+                        tried[s, n_tried[s]] = b
+                        n_tried[s] += 1
             visited[s] = True
             if not seen[pair]:
                 seen[pair] = True
                 observed[n_observed] = pair
                 n_observed += 1
+                tried[s, n_tried[s]] = a
+                n_tried[s] += 1
             model_next[pair] = s2
             model_reward[pair] = r
             model_terminal[pair] = terminal
@@ -195,9 +204,14 @@ def _steps(
 
         if kind == DYNA_Q or kind == DYNA_Q_PLUS:
             for _ in range(planning_steps):
-                p = observed[int(plan_rng.random() * n_observed)]
-                ps = p >> 2
-                pa = p & 3
+                if sample_states:  # the book's box: a random observed state, then a random tried action
+                    ps = visit_order[int(plan_rng.random() * n_visited)]
+                    pa = tried[ps, int(plan_rng.random() * n_tried[ps])]
+                    p = ps * 4 + pa
+                else:  # uniformly over the observed (s, a) pairs
+                    p = observed[int(plan_rng.random() * n_observed)]
+                    ps = p >> 2
+                    pa = p & 3
                 pr = model_reward[p]
                 if kind == DYNA_Q_PLUS:
                     pr += kappa * np.sqrt(float(t - last_tried[p]))
@@ -252,17 +266,22 @@ def _steps(
     counters[N_OBSERVED] = n_observed
     counters[HEAP_SIZE] = heap_size
     counters[N_SNAPS] = n_snaps
+    counters[N_VISITED] = n_visited
 
 
 @njit(nogil=True, cache=True)
 def run_kernel(
     kind, next_state, neighbours, start, goal,
-    alpha, gamma, epsilon, planning_steps, kappa, theta, slip,
+    alpha, gamma, epsilon, planning_steps, kappa, theta, slip, sample_states,
     max_steps, max_episodes, switch_step, max_episode_steps, reward_from_episode,
     snapshot_every, q,
     act_rng, plan_rng, slip_rng,
 ):
     """Run one run in place on ``q`` (S x 4) and return its per-step arrays.
+
+    Dyna planning draws its (s, a) uniformly over the observed pairs, or, with ``sample_states``,
+    as in the book's box (p. 164): a random previously observed state, then a random action
+    previously taken in it (two draws from the planning stream).
 
     Stops after ``max_steps`` steps or ``max_episodes`` completed episodes (0 = no limit),
     whichever comes first. Steps are 1-based; step t uses ``next_state[1]`` when
@@ -287,7 +306,7 @@ def run_kernel(
     n_snap_cap = cap // snapshot_every + 1 if snapshot_every > 0 else 1
     snapshots = np.empty((n_snap_cap, n_states, 4), dtype=q.dtype)
     snapshot_steps = np.empty(n_snap_cap, dtype=np.int64)
-    counters = np.zeros(8, dtype=np.int64)
+    counters = np.zeros(9, dtype=np.int64)
     counters[POSITION] = start
     if snapshot_every > 0:
         snapshots[0] = q
@@ -302,6 +321,9 @@ def run_kernel(
     last_tried = np.zeros(n_pairs, dtype=np.int64)
     observed = np.empty(n_pairs, dtype=np.int32)
     visited = np.zeros(n_states, dtype=np.bool_)
+    visit_order = np.empty(n_states, dtype=np.int32)  # observed states in first-visit order
+    tried = np.empty((n_states, 4), dtype=np.int8)  # actions tried in each state, in first-tried order
+    n_tried = np.zeros(n_states, dtype=np.int8)
     # Prioritized sweeping's queue: an indexed max-heap over pairs.
     heap = np.empty(n_pairs, dtype=np.int32)
     heap_pos = np.full(n_pairs, -1, dtype=np.int64)
@@ -309,12 +331,13 @@ def run_kernel(
 
     while True:
         _steps(kind, next_state, neighbours, start, goal,
-               alpha, gamma, epsilon, planning_steps, kappa, theta, slip,
+               alpha, gamma, epsilon, planning_steps, kappa, theta, slip, sample_states,
                min(max_steps, states.shape[0]), max_episodes, switch_step, max_episode_steps,
                reward_from_episode, snapshot_every,
                q, act_rng, plan_rng, slip_rng,
                states, actions, rewards, nexts, episodes, snapshots, snapshot_steps,
                seen, model_next, model_reward, model_terminal, last_tried, observed, visited,
+               visit_order, tried, n_tried,
                heap, heap_pos, heap_pri, counters)
         t = counters[T]
         if t >= max_steps or (max_episodes > 0 and counters[EPISODE] >= max_episodes):

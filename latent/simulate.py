@@ -179,6 +179,7 @@ def _kernel_call(config: RunConfig, world: World, run_index: int, snapshot_every
     out = run_kernel(
         AGENT_CODES[config.agent], world.next_state, world.neighbours, world.maze.start, world.maze.goal,
         p.alpha, p.gamma, p.epsilon, p.planning_steps, p.kappa, p.theta, float(config.slip),
+        p.planning_sample == "states",
         max_steps, config.episodes or 0, config.switch_step or 0, config.max_episode_steps or 0, reward_from,
         snapshot_every, q, act, plan, slip,
     )

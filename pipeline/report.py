@@ -52,7 +52,9 @@ CLAIMS: dict[str, Claim] = {
          Check("Dyna-Q ends with more cumulative reward than Q-learning", "final_cumulative_reward", "Dyna-Q", "gt", "Q-learning"),
          Check("Dyna-Q+ (our third curve) gains more after the switch than Dyna-Q", "reward_after_switch", "Dyna-Q+", "gt", "Dyna-Q")),
         "The paper states gamma 0.9 and learning rate 0.5 only; epsilon 0.1, 3000 steps and the switch at 1000 are "
-        "Sutton & Barto's, k = 10 the common reference value for this maze, kappa 1e-4 as in sb-blocking.",
+        "Sutton & Barto's, k = 10 the common reference value for this maze, kappa 1e-4 as in sb-blocking. "
+        "Planning pairs are drawn uniformly over the observed (s, a) pairs (the project's default; sb-blocking "
+        "uses the book's state-then-action draw).",
     ),
     "paper-shortcut": Claim(
         "Sharma, Latent Learning in Agents, Fig. 6",
@@ -91,7 +93,8 @@ CLAIMS: dict[str, Claim] = {
                    "never complete it. The book's curve is an average over runs and its text does not say that "
                    "every run recovers")),
         "The book does not state alpha, k or kappa; alpha 1.0, k 10, kappa 1e-4 are the common reference "
-        "implementation's values. Q-learning is our addition.",
+        "implementation's values. Planning draws as the book's box does (a random observed state, then a random "
+        "action tried there). Q-learning is our addition.",
     ),
     "sb-shortcut": Claim(
         "Sutton & Barto (2018), Example 8.3, Figure 8.5, p. 168",
@@ -99,7 +102,7 @@ CLAIMS: dict[str, Claim] = {
         (Check("most Dyna-Q+ runs switch to the shortcut", "switched_fraction", "Dyna-Q+", "at_least", value=0.5),
          Check("Dyna-Q (almost) never switches to the shortcut", "switched_fraction", "Dyna-Q", "at_most", value=0.1),
          Check("Dyna-Q+ gains more reward after the switch than Dyna-Q", "reward_after_switch", "Dyna-Q+", "gt", "Dyna-Q")),
-        "alpha 1.0, k 50, kappa 1e-3: reference values, not stated in the book.",
+        "alpha 1.0, k 50, kappa 1e-3: reference values, not stated in the book. Planning as the book's box.",
     ),
 }
 

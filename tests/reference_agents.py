@@ -39,12 +39,14 @@ def epsilon_greedy(q, s, epsilon, rng):
 
 
 def run(agent, maze, *, steps, alpha, gamma, epsilon, k=0, kappa=0.0, theta=0.0, slip=0.0, switch_step=None,
-        act, plan, slip_rng):
+        act, plan, slip_rng, planning_sample="pairs"):
     """Returns (states, actions, next_states, q) as Python lists / a dict-of-lists Q table."""
     n = maze.rows * maze.cols
     q = [[0.0] * 4 for _ in range(n)]
     model: dict[tuple[int, int], tuple[float, int, bool]] = {}
     order: list[tuple[int, int]] = []  # observed pairs in first-seen order
+    states_seen: list[int] = []  # states acted from, in first-visit order
+    tried: dict[int, list[int]] = {}  # actions taken (or modelled) in each state, in first-seen order
     last_tried: dict[tuple[int, int], int] = {}
     queue: dict[tuple[int, int], float] = {}
     states, actions, nexts = [], [], []
@@ -65,18 +67,27 @@ def run(agent, maze, *, steps, alpha, gamma, epsilon, k=0, kappa=0.0, theta=0.0,
             target = r if terminal else r + gamma * max(q[s2])
             q[s][a] += alpha * (target - q[s][a])
         if agent != "q-learning":
+            if s not in tried:
+                states_seen.append(s)
+                tried[s] = []
             if agent == "dyna-q+" and not any((s, b) in model for b in range(4)):
                 for b in range(4):  # the footnote: untried actions lead back with reward 0
                     model[(s, b)] = (0.0, s, False)
                     last_tried[(s, b)] = 0
                     order.append((s, b))
+                    tried[s].append(b)
             if (s, a) not in model:
                 order.append((s, a))
+                tried[s].append(a)
             model[(s, a)] = (r, s2, terminal)
             last_tried[(s, a)] = t
         if agent in ("dyna-q", "dyna-q+"):
             for _ in range(k):
-                ps, pa = order[int(plan.random() * len(order))]
+                if planning_sample == "states":  # the book: a random observed state, then a tried action
+                    ps = states_seen[int(plan.random() * len(states_seen))]
+                    pa = tried[ps][int(plan.random() * len(tried[ps]))]
+                else:
+                    ps, pa = order[int(plan.random() * len(order))]
                 pr, pn, pterm = model[(ps, pa)]
                 if agent == "dyna-q+":
                     pr = pr + kappa * math.sqrt(float(t - last_tried[(ps, pa)]))

@@ -23,7 +23,8 @@ def test_run_json_has_the_contract_fields():
     assert len(out["episode_lengths"]) == 10 and min(out["episode_lengths"]) >= 14  # BFS: 14 is optimal
     # (1 real + 5 planning) updates a step, 4 runs that all finished their 10 episodes
     assert out["updates"] == pytest.approx(6 * 4 * sum(out["episode_lengths"]))
-    assert out["params"] == {"alpha": 0.1, "gamma": 0.95, "epsilon": 0.1, "planning_steps": 5}
+    assert out["params"] == {"alpha": 0.1, "gamma": 0.95, "epsilon": 0.1, "planning_steps": 5,
+                             "planning_sample": "pairs"}
 
 
 def test_run_human_summary_and_cache_hit():

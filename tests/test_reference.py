@@ -15,13 +15,17 @@ from latent.simulate import RunConfig, run_streams, simulate_one
 @given(text=maze_texts(max_side=6), seed=st.integers(0, 2**32 - 1),
        agent=st.sampled_from(["q-learning", "dyna-q", "dyna-q+", "prioritized-sweeping"]),
        alpha=st.floats(0.1, 1.0), gamma=st.floats(0.5, 1.0), epsilon=st.floats(0.0, 0.5),
-       k=st.integers(1, 8), slip=st.sampled_from([0.0, 0.2]), switch=st.one_of(st.none(), st.integers(1, 149)))
-def test_kernel_equals_the_book_transcription(tmp_path_factory, text, seed, agent, alpha, gamma, epsilon, k, slip, switch):
+       k=st.integers(1, 8), slip=st.sampled_from([0.0, 0.2]), switch=st.one_of(st.none(), st.integers(1, 149)),
+       sample=st.sampled_from(["pairs", "states"]))
+def test_kernel_equals_the_book_transcription(tmp_path_factory, text, seed, agent, alpha, gamma, epsilon, k, slip, switch,
+                                              sample):
     path = tmp_path_factory.mktemp("m") / "m.txt"
     path.write_text(text)
     values = {"alpha": alpha, "gamma": gamma, "epsilon": epsilon}
     if agent != "q-learning":
         values["planning_steps"] = k
+    if agent in ("dyna-q", "dyna-q+"):
+        values["planning_sample"] = sample
     if agent == "dyna-q+":
         values["kappa"] = 0.01
     if agent == "prioritized-sweeping":
@@ -32,7 +36,7 @@ def test_kernel_equals_the_book_transcription(tmp_path_factory, text, seed, agen
     act, plan, slip_rng = run_streams(seed, 0)
     states, actions, nexts, q = reference_agents.run(
         agent, parse_maze(text), steps=150, alpha=alpha, gamma=gamma, epsilon=epsilon, k=k, kappa=0.01, theta=1e-4,
-        slip=slip, switch_step=switch, act=act, plan=plan, slip_rng=slip_rng)
+        slip=slip, switch_step=switch, act=act, plan=plan, slip_rng=slip_rng, planning_sample=sample)
     assert fast.states.tolist() == states
     assert fast.actions.tolist() == actions
     assert fast.next_states.tolist() == nexts
