@@ -31,8 +31,9 @@ import numpy as np
 import latent
 from latent.simulate import RunConfig, RunResult, simulate, world_for
 
-MAGIC = b"latent-cache v1\n"
-_ARRAYS = ("states", "actions", "rewards", "next_states", "episodes", "lengths", "n_episodes", "updates", "q_final")
+MAGIC = b"latent-cache v2\n"
+_STEP_ARRAYS = ("states", "actions", "rewards", "next_states", "episodes")  # runs x T, -1 padded
+_RUN_ARRAYS = ("lengths", "n_episodes", "updates", "q_final")
 _CODE_MODULES = ("agents", "grid", "kernel", "mazes", "simulate", "world", "cache")
 
 
@@ -90,15 +91,20 @@ def save(result: RunResult, root: Path | None = None) -> Path:
     path = _path(key, root)
     path.parent.mkdir(parents=True, exist_ok=True)
     buf = io.BytesIO()
-    np.savez(buf, seconds=np.float64(result.seconds), **{name: getattr(result, name) for name in _ARRAYS})
+    # Per-step arrays are stored without their padding (runs of an episode protocol differ in
+    # length); ``lengths`` rebuilds them.
+    real = np.arange(result.states.shape[1]) < result.lengths[:, None]
+    np.savez(buf, seconds=np.float64(result.seconds),
+             **{name: getattr(result, name)[real] for name in _STEP_ARRAYS},
+             **{name: getattr(result, name) for name in _RUN_ARRAYS})
     payload = buf.getvalue()
     digest = hashlib.sha256(payload).hexdigest().encode() + b"\n"
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".tmp-", suffix=".npz")
     try:
         with os.fdopen(fd, "wb") as f:
+            # No fsync: the rename is atomic for a killed process, and a write torn by a crash of
+            # the machine fails its checksum on read and is recomputed.
             f.write(MAGIC + digest + payload)
-            f.flush()
-            os.fsync(f.fileno())
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
@@ -123,7 +129,14 @@ def load(config: RunConfig, root: Path | None = None) -> RunResult | None:
         if hashlib.sha256(payload).hexdigest().encode() + b"\n" != digest:
             raise ValueError("checksum mismatch")
         with np.load(io.BytesIO(payload), allow_pickle=False) as data:
-            arrays = {name: data[name] for name in _ARRAYS}
+            arrays = {name: data[name] for name in _RUN_ARRAYS}
+            lengths = arrays["lengths"]
+            real = np.arange(int(lengths.max())) < lengths[:, None]
+            for name in _STEP_ARRAYS:
+                flat = data[name]
+                padded = np.full(real.shape, -1, dtype=flat.dtype)
+                padded[real] = flat
+                arrays[name] = padded
             seconds = float(data["seconds"])
     except Exception as exc:  # any unreadable entry is a miss, never data
         print(f"latent: cache entry {path} is corrupt ({exc}); recomputing", file=sys.stderr)

@@ -44,3 +44,14 @@ def test_corrupt_entries_are_detected_and_recomputed(tmp_path, capsys):
 
 def test_canonical_json_normalises_numbers_and_order():
     assert cache.canonical_json({"b": 1.0, "a": [2, 0.5]}) == cache.canonical_json({"a": [2.0, 0.5], "b": 1})
+
+
+def test_runs_of_unequal_length_round_trip(tmp_path):
+    config = RunConfig(maze="dyna-maze", agent="dyna-q", params=AgentParams(planning_steps=2), episodes=5, runs=4, seed=2)
+    first, _ = cache.cached_simulate(config, root=tmp_path)
+    assert len(set(first.lengths.tolist())) > 1  # padding is really exercised
+    second, hit = cache.cached_simulate(config, root=tmp_path)
+    assert hit
+    for name in ("states", "actions", "rewards", "next_states", "episodes", "lengths", "n_episodes"):
+        np.testing.assert_array_equal(getattr(first, name), getattr(second, name))
+        assert getattr(first, name).dtype == getattr(second, name).dtype
