@@ -263,9 +263,10 @@ class CachedCurveRuns(Mapping):
     """A lazy ``label -> CurveRuns`` of an experiment, read curve by curve from the results cache.
 
     :func:`aggregate_latent` touches each curve once, so with this mapping only one curve's
-    arrays are in memory at a time (the tidy-frame route of ``pipeline.aggregate`` holds every
-    curve at once as int64 matrices: about 18 GB for ``latent-tolman-honzik`` at 100 runs). A cache
-    miss simulates (``cached_simulate``), so the numbers are those of the simulate stage.
+    arrays are in memory at a time, where the tidy-frame route of ``pipeline.aggregate`` holds every
+    curve at once (it needed about 18 GB on the earlier door-less 14-unit maze; a few hundred MB on
+    the current one, so the stage uses the frame). A cache miss simulates (``cached_simulate``), so
+    the numbers are those of the simulate stage; the tests use it to aggregate without a frame.
     """
 
     def __init__(self, exp: Experiment):
