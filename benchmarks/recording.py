@@ -1,0 +1,55 @@
+"""What recording costs against simulating, per experiment, printed.
+
+For each experiment of params.yaml: the simulate stage's work (every curve simulated with an empty
+results cache, plus the tidy parquet) against the record stage's work (run 0 of every curve
+re-simulated with Q snapshots and written to an .rrd), both in one warm process, and the file's
+size. The issue's bars: recording adds under 10% to a simulate stage; each file under 20 MB.
+Importing rerun (paid once per record stage) is printed separately.
+
+    python benchmarks/recording.py [EXPERIMENT ...]
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+
+
+def main() -> None:
+    with tempfile.TemporaryDirectory() as tmp:
+        os.environ["LATENT_CACHE_DIR"] = str(Path(tmp) / "cache")
+        from latent.simulate import RunConfig, warm_up
+        from pipeline.aggregate import cumulative_curves, curve_runs
+        from pipeline.experiments import load_experiments, load_params
+        from pipeline.record import record_experiment
+        from pipeline.simulate import simulate_experiment, write_results
+
+        warm_up(RunConfig("blocking", "dyna-q", steps=1))
+        t0 = time.perf_counter()
+        import rerun  # noqa: F401
+
+        print(f"import rerun: {time.perf_counter() - t0:.2f} s (once per record stage)")
+        experiments = load_experiments(load_params())
+        names = sys.argv[1:] or list(experiments)
+        print(f"{'experiment':22s} {'simulate s':>10s} {'record s':>9s} {'ratio':>6s} {'file MB':>8s}")
+        for name in names:
+            exp = experiments[name]
+            t0 = time.perf_counter()
+            frame, _ = simulate_experiment(exp)
+            write_results(frame, Path(tmp) / name)
+            simulate_s = time.perf_counter() - t0
+            band = cumulative_curves(exp, curve_runs(frame), 200, 0)  # input of the record stage, not timed
+            out = Path(tmp) / f"{name}.rrd"
+            t0 = time.perf_counter()
+            record_experiment(exp, out, band)
+            record_s = time.perf_counter() - t0
+            print(f"{name:22s} {simulate_s:10.2f} {record_s:9.2f} {record_s / simulate_s:6.0%} "
+                  f"{out.stat().st_size / 1e6:8.1f}")
+
+
+if __name__ == "__main__":
+    main()
