@@ -76,10 +76,7 @@ def config_from_args(args: argparse.Namespace):
 
 def summary(result, hit: bool) -> dict:
     config = result.config
-    cumulative = result.cumulative_reward()
-    # Runs of an episode protocol end at different steps: carry each run's total on flat.
-    for r in range(result.runs):
-        cumulative[r, result.lengths[r]:] = cumulative[r, result.lengths[r] - 1]
+    cumulative = result.cumulative_reward()  # runs that ended early carry their total on flat
     lengths = result.episode_lengths()
     with np.errstate(invalid="ignore"):
         episode_means = np.nanmean(lengths, axis=0) if lengths.size else np.array([])

@@ -41,9 +41,7 @@ def mean_cumulative(config: RunConfig, length: int, seed: int = 0) -> dict[str, 
     Runs of an episode protocol that ended earlier carry their total on flat.
     """
     result, _ = cached_simulate(config)
-    cum = result.cumulative_reward()
-    for r in range(result.runs):
-        cum[r, result.lengths[r]:] = cum[r, result.lengths[r] - 1]
+    cum = result.cumulative_reward()  # padding counts 0: runs that ended early carry on flat
     if cum.shape[1] < length:
         cum = np.concatenate([cum, np.repeat(cum[:, -1:], length - cum.shape[1], axis=1)], axis=1)
     rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence([seed, zlib.crc32(config.agent.encode())])))

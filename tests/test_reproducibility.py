@@ -54,3 +54,12 @@ def test_batch_q_snapshots_match_single_runs():
     np.testing.assert_array_equal(batch.q_snapshots[2], single.snapshots)
     np.testing.assert_array_equal(batch.q_snapshots[2, -1], batch.q_final[2])
     assert (batch.q_snapshots[:, 0] == 0).all()
+
+
+def test_cumulative_reward_carries_finished_runs_flat():
+    result = simulate(RunConfig(maze="dyna-maze", agent="dyna-q", params=AgentParams(planning_steps=5),
+                                episodes=3, runs=4, seed=1))
+    cum = result.cumulative_reward()
+    assert len(set(result.lengths.tolist())) > 1
+    for r in range(result.runs):
+        assert (cum[r, result.lengths[r] - 1:] == 3).all()
