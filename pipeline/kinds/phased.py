@@ -21,8 +21,6 @@ differ only in their replay count act identically until the first replay (the sa
 
 from __future__ import annotations
 
-import numpy as np
-
 from latent.agents.registry import FAMILY
 from latent.common.errors import ConfigError, LatentError
 from latent.run.config import RunConfig
@@ -368,81 +366,14 @@ def _describe(p: Phase, maze) -> str:
     return "; ".join(parts)
 
 
-def _colour(label: str, i: int, known: dict, n: int) -> str:
-    """The project's colour of an agent's plain label; otherwise the i-th of tab10 (tab20 beyond 10)."""
-    if label in known and n <= 10:
-        return known[label]
-    if n <= 10:
-        return f"C{i}"
-    import matplotlib
-
-    return matplotlib.colormaps["tab20"](i % 20)
-
-
 def plot(exp, curves, metrics, out_png, out_svg) -> None:
-    """Per test (a column): the fraction of runs whose greedy path reaches the location at once, with
-    the paper's criterion (median values) written above each bar; the fraction after each test trial
-    (recovery); the maze of the test's world with each agent's median-values greedy path."""
-    from latent.plots.maze import draw_maze
-    from pipeline.figures import AGENT_COLOURS, figure, save
+    """Per test: the fraction of runs whose greedy path reaches the location at once, with the
+    paper's criterion (median values) beside each bar; the fraction after each test trial (recovery)
+    and the steps per trial, faceted by agent when the experiment has groups; the maze of the test's
+    world with the median-values greedy paths (:mod:`pipeline.kinds._phased_plot`)."""
+    from pipeline.kinds._phased_plot import plot as draw
 
-    world = world_of(exp.maze)
-    cols = world.maze.cols
-    tests = [p for p in _tests(exp)]
-    labels = list(metrics["agents"])
-    colours = [_colour(label, i, AGENT_COLOURS, len(labels)) for i, label in enumerate(labels)]
-    with figure((max(9.0, 4.6 * len(tests)), 14.0)) as fig:
-        axes = fig.subplots(4, len(tests), squeeze=False)
-        for j, p in enumerate(tests):
-            test = p.name
-            ax = axes[0, j]
-            for i, label in enumerate(labels):
-                est = metrics["agents"][label][test]["at_once"]
-                err = [[est["mean"] - est["low"]], [est["high"] - est["mean"]]]
-                ax.bar(i, est["mean"], color=colours[i], yerr=err, capsize=2)
-                mark = "yes" if metrics["paper"][label][test]["reaches"] else "no"
-                ax.text(i, 1.04, mark, ha="center", fontsize=7)
-            ax.set_xticks(range(len(labels)), labels, rotation=30, ha="right", fontsize=6)
-            ax.set_ylim(0, 1.12)
-            ax.set_title(f"{test}: reaches {p.test} at once", fontsize=9)
-            ax.set_ylabel("fraction of runs (paper's criterion above)", fontsize=7)
-            ax = axes[1, j]
-            if not p.trials:
-                ax.axis("off")
-                ax.text(0.5, 0.5, f"{test}: no trials\n(the values as the phases left them)", ha="center", fontsize=8)
-            part = curves[curves["test"] == test] if p.trials else curves.iloc[:0]
-            for i, label in enumerate(labels):
-                c = part[(part["curve"] == label) & (part["measure"] == "greedy")]
-                ax.plot(c["trial"], c["mean"], color=colours[i], label=label)
-                ax.fill_between(c["trial"], c["low"], c["high"], color=colours[i], alpha=0.2)
-            ax.set_ylim(-0.02, 1.02)
-            ax.set_xlabel("test trials completed", fontsize=8)
-            ax.set_ylabel("greedy path reaches (fraction)", fontsize=7)
-
-            ax = axes[2, j]
-            if not p.trials:
-                ax.axis("off")
-            for i, label in enumerate(labels):
-                c = part[(part["curve"] == label) & (part["measure"] == "steps")]
-                ax.plot(c["trial"], c["mean"], color=colours[i], label=label)
-                ax.fill_between(c["trial"], c["low"], c["high"], color=colours[i], alpha=0.2)
-            ax.set_xlabel("test trial", fontsize=8)
-            ax.set_ylabel("steps in the trial (mean, 95% band)", fontsize=7)
-            if p.trials and not any(q.trials for q in tests[:j]):
-                ax.legend(fontsize=5, ncol=2 if len(labels) > 6 else 1)
-            ax = axes[3, j]
-            draw_maze(ax, world, p.world, path=False, title=f"{test}: median-values greedy paths")
-            for name, (r, c) in metrics["locations"].items():
-                ax.text(c, r + 0.35, name, ha="center", fontsize=6, color="tab:red")
-            for i, label in enumerate(labels):
-                cells = metrics["paper"][label][test]["path"]
-                rc = np.array([divmod(x, cols) for x in cells if x < world.maze.n_states], dtype=float)
-                if len(rc):
-                    off = (i - (len(labels) - 1) / 2) * 0.08
-                    ax.plot(rc[:, 1] + off, rc[:, 0] + off, color=colours[i], lw=1.2)
-        fig.suptitle(metrics["title"], fontsize=10)
-        fig.tight_layout()
-        save(fig, out_png, out_svg)
+    draw(exp, curves, metrics, out_png, out_svg)
 
 
 def _agrees(ours: dict, paper: bool) -> str:
