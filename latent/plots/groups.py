@@ -89,7 +89,8 @@ def draw_groups(fig, curves, *, title: str, onset: int, shortest_path: int | Non
             fontsize=7,
             color="tab:red",
         )
-    fig.suptitle(f"{title}" + (f" ({runs} runs per group, 95% CI)" if runs else ""), fontsize=10)
+    band = "bands: 95% bootstrap intervals over runs"
+    fig.suptitle(f"{title}\n" + (f"{runs} runs per group; {band}" if runs else band), fontsize=10)
     fig.legend(
         list(handles.values()),
         [h.get_label() for h in handles.values()],

@@ -47,7 +47,7 @@ def plot_curves(curves: pd.DataFrame, metrics: dict, out_png, out_svg) -> None:
         draw_curves(
             fig.subplots(),
             curves,
-            title=f"{metrics['title']} ({metrics['runs']} runs, 95% CI)",
+            title=f"{metrics['title']}\n{metrics['runs']} runs; bands: 95% bootstrap intervals over runs",
             switch_step=metrics.get("switch_step"),
             shortest_path=metrics["shortest_path"]["before"] if "episode" in curves.columns else None,
         )

@@ -276,7 +276,9 @@ def plot_sensitivity(df, out_png, out_svg) -> None:
                     ax.set_ylabel("Latent-learning index (errors)")
         axes[0, 0].legend(frameon=False, fontsize=8)
         fig.suptitle(
-            f"Latent-learning index ({agent}) against k and the length of the unrewarded phase (95% CI)", fontsize=10
+            f"Latent-learning index ({agent}) against k and the length of the unrewarded phase\n"
+            "error bars: 95% bootstrap intervals over runs",
+            fontsize=10,
         )
         fig.tight_layout()
         save(fig, out_png, out_svg)

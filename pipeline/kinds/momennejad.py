@@ -238,8 +238,16 @@ def plot(exp, curves, metrics, out_png, out_svg) -> None:
         ax.set_xticks(x)
         ax.set_xticklabels(agents, fontsize=8)
         ax.set_ylabel("revaluation score\n(pref learning - pref test)")
-        ax.set_title(metrics["title"], fontsize=9)
-        ax.legend(fontsize=7, frameon=False)
+        level = round(100 * metrics["bootstrap"]["level"])
+        ax.set_title(
+            f"{metrics['title']}\n{metrics['runs']} runs per agent and condition; "
+            f"error bars: {level}% bootstrap intervals over runs",
+            fontsize=9,
+        )
+        ax.legend(
+            title="condition", fontsize=7, title_fontsize=7, frameon=False, loc="upper left", bbox_to_anchor=(1, 1)
+        )
+        fig.tight_layout()
         save(fig, out_png, out_svg)
 
 

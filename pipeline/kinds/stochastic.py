@@ -278,7 +278,10 @@ def plot(exp, curves, metrics, out_png, out_svg) -> None:
     efficiency = curves[curves["panel"] == "updates"]
     errors = curves[curves["panel"] == "value_error"]
     by_steps = (main["panel"] == "step").all()
-    with figure((3.4 * len(slips), 9.0)) as fig:
+    from matplotlib.ticker import LogFormatterSciNotation, LogLocator, NullFormatter
+
+    with figure((max(6.8, 3.4 * len(slips)), 10.0)) as fig:
+        fig.set_layout_engine("constrained")
         axes = fig.subplots(3, len(slips), squeeze=False)
         for j, slip in enumerate(slips):
             top, bottom, third = axes[0, j], axes[1, j], axes[2, j]
@@ -329,16 +332,28 @@ def plot(exp, curves, metrics, out_png, out_svg) -> None:
                 top.set_ylabel("Steps per episode (log scale)")
                 top.set_xlabel("Episodes")
             top.set_title(f"slip {slip:g}", fontsize=9)
-            bottom.set_xscale("log")
-            bottom.set_xlabel("Q-updates (log scale)")
+            for ax in (bottom, third):
+                ax.set_xscale("log")
+                ax.set_xlabel("Q-updates (log scale)")
+                # Labels on the decades only: a short log range labels its minor ticks too (2 x 10^4,
+                # 3 x 10^4, ...), and they ran into each other.
+                ax.xaxis.set_minor_formatter(NullFormatter())
+                low, high = ax.get_xlim()
+                if np.log10(high / low) < 2:  # under two decades one label would be alone: 1 and 3 each
+                    ax.xaxis.set_major_locator(LogLocator(subs=(1.0, 3.0)))
+                    ax.xaxis.set_major_formatter(LogFormatterSciNotation(labelOnlyBase=False))
             bottom.set_ylabel("Cumulative reward")
-            third.set_xscale("log")
-            third.set_xlabel("Q-updates (log scale)")
-            third.set_ylabel("mean abs(V - V*), reachable cells")
+            third.set_ylabel("value error: mean |V - V*|\nover reachable cells")
             third.set_ylim(bottom=0)
-        axes[0, 0].legend(loc="best", frameon=False, fontsize=6)
-        fig.suptitle(f"{metrics['title']} ({metrics['runs']} runs, 95% CI)", fontsize=9)
-        fig.tight_layout()
+        # One legend for every panel, below them: inside the first panel it covered its curves.
+        handles, names = axes[0, 0].get_legend_handles_labels()
+        fig.legend(handles, names, loc="outside lower center", ncol=min(4, len(names)), frameon=False, fontsize=7)
+        level = round(100 * metrics["bootstrap"]["level"])
+        fig.suptitle(
+            f"{metrics['title']}\n{metrics['runs']} runs per curve; bands and error bars: "
+            f"{level}% bootstrap intervals over runs",
+            fontsize=9,
+        )
         save(fig, out_png, out_svg)
 
 

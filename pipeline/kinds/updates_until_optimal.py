@@ -389,9 +389,9 @@ def plot(exp, curves, metrics, out_png, out_svg) -> None:
         del ok
         runs = sorted(set(metrics["runs"].values()))
         fig.suptitle(
-            f"{metrics['title']} ({runs[0]}-{runs[-1]} runs per point, 95% CI)"
+            f"{metrics['title']}\n{runs[0]}-{runs[-1]} runs per point; error bars: 95% bootstrap intervals over runs"
             if len(runs) > 1
-            else f"{metrics['title']} ({runs[0]} runs per point, 95% CI)",
+            else f"{metrics['title']}\n{runs[0]} runs per point; error bars: 95% bootstrap intervals over runs",
             fontsize=9,
         )
         fig.tight_layout()
