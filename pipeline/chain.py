@@ -39,6 +39,7 @@ from __future__ import annotations
 import hashlib
 import importlib
 import json
+import resource
 import time
 from pathlib import Path
 
@@ -50,6 +51,15 @@ from pipeline.experiments import experiment_from_argv, load_params
 STAMPS = "steps.json"
 CODE = RESULTS / "code"
 CLAIMS = Path("claims.yaml")
+
+
+STEP_SECONDS: dict[str, dict[str, float]] = {}  # this process's steps that ran: wall and CPU seconds
+
+
+def _cpu() -> float:
+    """CPU seconds (user + sys) of this process's threads and of the children it waited for."""
+    own, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
 
 
 def _sha(path: Path) -> str:
@@ -104,10 +114,14 @@ class Stamps:
         write_text(self.path, json.dumps(self.data, indent=1, sort_keys=True) + "\n")
 
 
-def run_chain(name: str, params: dict, force: bool = False, seconds: dict | None = None) -> dict[str, str]:
+def run_chain(
+    name: str, params: dict, force: bool = False, seconds: dict | None = None, cpu: dict | None = None
+) -> dict[str, str]:
     """Run the steps of experiment ``name`` that are not current; returns ``{step: "ran" | "current"}``
-    (and, into ``seconds``, the wall seconds of each step that ran)."""
+    (and, into ``seconds`` and ``cpu``, the wall and CPU seconds of each step that ran: CPU is
+    user + sys of this process's threads and of the processes it waited for)."""
     seconds = {} if seconds is None else seconds
+    cpu = {} if cpu is None else cpu
     exp = experiment_from_argv([name], "chain", params)
     kind = kinds.get(exp.kind)
     stamps = Stamps(RESULTS / name / STAMPS)
@@ -117,18 +131,18 @@ def run_chain(name: str, params: dict, force: bool = False, seconds: dict | None
         if not force and stamps.current(step, inputs):
             done[step] = "current"
             continue
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), _cpu()
         module = importlib.import_module(f"pipeline.{step}")
         outputs = module.run(exp, params) if step == "aggregate" else module.run(exp)
         stamps.set(step, inputs, outputs)
-        done[step], seconds[step] = "ran", time.perf_counter() - t0
+        done[step], seconds[step], cpu[step] = "ran", time.perf_counter() - t0, _cpu() - c0
     if kind.RECORDED:
         record = importlib.import_module("pipeline.record")
         raw = params["experiments"][name]
         if force or not record.is_current(name, raw):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), _cpu()
             record.record_one(exp, raw)
-            done["record"], seconds["record"] = "ran", time.perf_counter() - t0
+            done["record"], seconds["record"], cpu["record"] = "ran", time.perf_counter() - t0, _cpu() - c0
         else:
             done["record"] = "current"
     return done
@@ -140,13 +154,16 @@ def main(argv: list[str]) -> None:
     if len(names) != 1 or any(a.startswith("-") for a in names):
         raise ConfigError("usage: python -m pipeline.chain EXPERIMENT [--force]")
     seconds: dict[str, float] = {}
-    done = run_chain(names[0], load_params(params_copy(names[0])), force, seconds)  # the validated copy
+    cpu: dict[str, float] = {}
+    done = run_chain(names[0], load_params(params_copy(names[0])), force, seconds, cpu)  # the validated copy
     print(
         f"{names[0]}: "
         + ", ".join(
-            f"{step} {state}" + (f" ({seconds[step]:.1f} s)" if step in seconds else "") for step, state in done.items()
+            f"{step} {state}" + (f" ({seconds[step]:.1f} s, {cpu[step]:.1f} s CPU)" if step in seconds else "")
+            for step, state in done.items()
         )
     )
+    STEP_SECONDS.update({step: {"wall": seconds[step], "cpu": cpu[step]} for step in seconds})
 
 
 if __name__ == "__main__":

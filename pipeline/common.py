@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import resource
 import sys
 import time
 from collections.abc import Callable
@@ -52,11 +53,15 @@ def stage_main(fn: Callable[[list[str]], None]) -> None:
         fn(sys.argv[1:])
         if os.environ.get(TIMES_ENV):
             total = time.perf_counter() - t0
+            own, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
             record = {
                 "stage": " ".join([stage, *sys.argv[1:]]),
                 "import": started,
                 "compute": total - _WRITE_SECONDS[0],
                 "write": _WRITE_SECONDS[0],
+                # CPU seconds of the whole process (start-up included) and its children; per step for a chain
+                "cpu": own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime,
+                "steps": getattr(sys.modules.get("__main__"), "STEP_SECONDS", {}),
             }
             with open(os.environ[TIMES_ENV], "a") as f:
                 f.write(json.dumps(record) + "\n")
