@@ -60,15 +60,17 @@ class PointTask:
     metrics: tuple[str, ...]
 
 
-def compute_point(task: PointTask) -> dict:
-    """Run every configuration of a point on this thread and return its per-run measures.
+def compute_point(task: PointTask, workers: int | None = 1) -> dict:
+    """Run every configuration of a point and return its per-run measures.
 
     The Dask task body: ``simulate(workers=1)`` (one thread per task); the result holds only the
     per-run measures (``{"data": {metric: array}, "seconds", "updates", "code", "worker"}``).
+    ``workers=None`` spreads the point's runs over the kernel's threads (one per core: the
+    in-process mode of :func:`run_sweep`); a run's numbers do not depend on the thread it ran on.
     """
     from latent.run.simulate import simulate
 
-    results = _Results((group, simulate(config, workers=1)) for group, config in task.point.configs)
+    results = _Results((group, simulate(config, workers=workers)) for group, config in task.point.configs)
     data: dict[str, np.ndarray] = {}
     for name in task.metrics:
         data[name] = np.asarray(METRICS[name].per_run(results, task.point), dtype=np.float64)
@@ -205,6 +207,7 @@ def run_sweep(
     scheduler: str | None = None,
     workers: int | None = None,
     inline: bool = False,
+    in_process: bool = False,
     client=None,
     use_cache: bool = True,
     root: Path | None = None,
@@ -219,8 +222,11 @@ def run_sweep(
     :class:`distributed.LocalCluster` of ``workers`` single-threaded processes, default one per
     core, started and closed here). ``client``: an existing :class:`distributed.Client` to use (left
     open). ``inline=True`` runs the points one after another in this
-    process without Dask (the sequential baseline of ``benchmarks/sweep.py`` and the tests). Every
-    point is checked before anything is submitted.
+    process without Dask (the sequential baseline of ``benchmarks/sweep.py`` and the tests), each on
+    one thread; ``in_process=True`` runs them one after another in this process too, each point's
+    runs over the kernel's threads (``workers`` of them, default one per core): no cluster to
+    start, for a sweep of seconds on this machine (the pipeline's, unless
+    ``$LATENT_DASK_SCHEDULER`` names a cluster). Every point is checked before anything is submitted.
     """
     from tqdm import tqdm
 
@@ -266,9 +272,9 @@ def run_sweep(
         disable=not show_progress,
     )
     try:
-        if todo and inline:
+        if todo and (inline or in_process):
             for i in todo:
-                finish(i, compute_point(tasks[i]))
+                finish(i, compute_point(tasks[i], workers=(workers or None) if in_process else 1))
                 bar.update(1)
         elif todo:
             if client is not None:

@@ -33,8 +33,8 @@ the claim's side), not reproduced (on the other side), not resolved (it crosses 
 the two intervals overlap): those cells are hatched in the figure, so the plot stage reads the
 claim too (``PLOT_CLAIM``; claims.yaml is among its deps).
 
-The points run in the aggregate stage (``run_sweep``: a LocalCluster of one worker per core, or the
-cluster at ``$LATENT_DASK_SCHEDULER``); the experiment has no curves for the simulate stage, so the
+The points run in the aggregate stage (``run_sweep``: in this process, one point after another, its
+runs over the kernel's threads; or as Dask tasks on the cluster at ``$LATENT_DASK_SCHEDULER``); the experiment has no curves for the simulate stage, so the
 per-step arrays of the points are never stored, only each point's per-run measures (in the results
 cache, ``sweep-points``). Tables: ``curves`` (one row per point: the grid values, then each metric's
 mean, low, high and n). Figure: one heat map per metric, side by side.
@@ -42,13 +42,14 @@ mean, low, high and n). Figure: one heat map per metric, side by side.
 
 from __future__ import annotations
 
+import os
 import sys
 
 import numpy as np
 
 from latent.analysis.oracles import is_tree
 from latent.common.errors import ConfigError
-from latent.sweeps.execute import run_sweep
+from latent.sweeps.execute import SCHEDULER_ENV, run_sweep
 from latent.sweeps.metrics import METRICS
 from latent.sweeps.spec import parse_sweep
 from latent.world.transitions import world_of
@@ -94,7 +95,10 @@ def aggregate(exp, runs, est):
     import pandas as pd
 
     sweep = exp.settings["sweep"]
-    result = run_sweep(sweep, yes=True)
+    # In this process over the kernel's threads, unless a cluster is named: a LocalCluster's scheduler
+    # and worker processes (each importing latent and loading numba's compiled agents) cost more CPU
+    # than the sweeps' points themselves (issue 21); the points' numbers are the same either way.
+    result = run_sweep(sweep, yes=True, in_process=not os.environ.get(SCHEDULER_ENV))
     summaries = result.summaries(resamples=est.resamples, seed=est.seed)  # = est.interval(data, point, metric)
     rows = []
     for s in summaries:
