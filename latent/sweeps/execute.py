@@ -274,7 +274,7 @@ def run_sweep(
     try:
         if todo and (inline or in_process):
             for i in todo:
-                finish(i, compute_point(tasks[i], workers=(workers or None) if in_process else 1))
+                finish(i, compute_point(tasks[i], workers=workers or None) if in_process else compute_point(tasks[i]))
                 bar.update(1)
         elif todo:
             if client is not None:
