@@ -58,6 +58,11 @@ def breakdown(path: Path, wall: float) -> None:
         print(f"  {name + f' ({n})':42s} {imp:7.2f} {comp:8.2f} {wr:6.2f}")
     inside = sum(t[0] + t[1] + t[2] for t in by_type.values())
     print(f"  in stage processes {inside:.1f} s; DVC's own work (hashing, locks, scheduling) {wall - inside:.1f} s")
+    if all("cpu" in r for r in rows):  # CPU seconds of each stage process and of a chain's steps, largest first
+        print(f"  CPU seconds per stage process (sum {sum(r['cpu'] for r in rows):.1f} s), largest first:")
+        for r in sorted(rows, key=lambda r: -r["cpu"]):
+            steps = ", ".join(f"{k} {v['cpu']:.1f}" for k, v in r.get("steps", {}).items())
+            print(f"  {r['stage']:42s} {r['cpu']:7.1f}" + (f"  ({steps})" if steps else ""))
 
 
 def main() -> None:
