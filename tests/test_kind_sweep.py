@@ -165,7 +165,7 @@ def test_a_tiny_sweep_experiment_through_aggregate_plot_and_report(tmp_path, mon
 
 
 def test_every_stage_of_a_sweep_experiment_end_to_end(tmp_path):
-    """validate, simulate (nothing to do), aggregate (the points on a real local Dask cluster), plot,
+    """validate, simulate (nothing to do), aggregate (the points in the stage's process), plot,
     report, as DVC runs them, in a temporary folder."""
     import json
     import os
@@ -199,8 +199,10 @@ def test_every_stage_of_a_sweep_experiment_end_to_end(tmp_path):
         )
         assert proc.returncode == 0, f"{module}: {proc.stderr}"
         if module == "aggregate":
-            match = re.search(r"(\d+) computed\) on (\d+) Dask worker", proc.stderr)
-            assert match and int(match.group(1)) == 4 and int(match.group(2)) >= 1, proc.stderr
+            # in the stage's process (no $LATENT_DASK_SCHEDULER; tests/test_sweep.py runs points on real Dask
+            # schedulers and workers)
+            match = re.search(r"(\d+) computed\) in this process", proc.stderr)
+            assert match and int(match.group(1)) == 4, proc.stderr
     metrics = json.loads((tmp_path / "results/tiny-sweep/metrics.json").read_text())
     assert metrics["sweep"] == {"points": 4}  # nothing that depends on the cache's state
     assert (tmp_path / "figures/tiny-sweep.png").stat().st_size > 10_000

@@ -138,7 +138,8 @@ def aggregate(exp, runs, est):
     }
     print(
         f"{exp.name}: {result.stats['points']} points ({result.stats['cached']} from the sweep cache, "
-        f"{result.stats['computed']} computed) on {result.stats['workers'] or 'no'} Dask worker(s)",
+        f"{result.stats['computed']} computed) "
+        + (f"on {result.stats['workers']} Dask worker(s)" if result.stats["workers"] else "in this process"),
         file=sys.stderr,
     )
     return {"curves": pd.DataFrame(rows)}, metrics
