@@ -12,6 +12,7 @@ Any bad key stops everything before a simulation starts, with one line naming th
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -71,6 +72,21 @@ def check_keys(raw: dict, where: str, required: tuple[str, ...], optional: tuple
             raise ConfigError(f"{where}.{key}: missing")
 
 
+def agent_specs(raw: dict, where: str, reserved: tuple[str, ...] = ()) -> Iterator[tuple[str, str, dict, dict]]:
+    """The entries of an experiment's ``agents`` mapping (label -> ``{agent: ..., parameters}``), in
+    order, as (label, its ``where``, the entry, its parameter values: every key but ``agent`` and
+    the kind's own ``reserved`` keys). Each entry is checked as it is reached, so a kind that
+    builds configs in the loop reports the first bad entry in file order."""
+    agents = raw["agents"]
+    if not isinstance(agents, dict) or not agents:
+        raise ConfigError(f"{where}.agents: expected a mapping of label -> {{agent: ..., parameters}}")
+    for label, spec in agents.items():
+        at = f"{where}.agents.{label}"
+        if not isinstance(spec, dict) or "agent" not in spec:
+            raise ConfigError(f"{at}.agent: missing")
+        yield label, at, spec, {k: v for k, v in spec.items() if k != "agent" and k not in reserved}
+
+
 def parse_agent_curves(
     name: str,
     raw: dict,
@@ -90,15 +106,8 @@ def parse_agent_curves(
         world_of(raw["maze"])  # loaded once per process: the stages after parsing reuse it
     except LatentError as exc:
         raise ConfigError(f"{where}.maze: {exc}") from None
-    agents = raw["agents"]
-    if not isinstance(agents, dict) or not agents:
-        raise ConfigError(f"{where}.agents: expected a mapping of label -> {{agent: ..., parameters}}")
     curves = []
-    for label, spec in agents.items():
-        at = f"{where}.agents.{label}"
-        if not isinstance(spec, dict) or "agent" not in spec:
-            raise ConfigError(f"{at}.agent: missing")
-        values = {k: v for k, v in spec.items() if k != "agent"}
+    for label, at, spec, values in agent_specs(raw, where):
         protocol = {k: raw[k] for k in (*PROTOCOL_KEYS, "runs", "seed") if k in raw}
         base = RunConfig.build(raw["maze"], spec["agent"], values, protocol, where=f"{where}.", where_params=f"{at}.")
         for group, onset in (groups or {None: base.reward_from_episode}).items():

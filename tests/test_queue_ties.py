@@ -6,58 +6,47 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-import reference_agents
+from against_reference import kernel_equals_reference
 from hypothesis import given
 from hypothesis import strategies as st
 
 from latent.agents.params import AgentParams
 from latent.agents.prioritized import _select
 from latent.common.errors import ConfigError
-from latent.run.simulate import RunConfig, run_streams, simulate_one
+from latent.run.simulate import RunConfig, simulate_one
 from latent.world.transitions import world_of
 
 STEPS, SWITCH = 400, 200
 
 
-def _kernel(ties: str, seed: int):
+def _config(ties: str, seed: int) -> RunConfig:
     params = AgentParams.from_mapping(
         "prioritized-sweeping",
         {"alpha": 1.0, "gamma": 0.95, "epsilon": 0.1, "planning_steps": 5, "theta": 1e-4, "queue_ties": ties},
     )
-    config = RunConfig(
+    return RunConfig(
         maze="blocking", agent="prioritized-sweeping", params=params, steps=STEPS, switch_step=SWITCH, seed=seed
     )
-    return simulate_one(config)
 
 
 @pytest.fixture(scope="module")
 def kernel_runs():
-    return {ties: _kernel(ties, 7) for ties in ("random", "fifo", "index")}
+    return {ties: simulate_one(_config(ties, 7)) for ties in ("random", "fifo", "index")}
 
 
 @pytest.mark.parametrize("ties", ["random", "fifo", "index"])
 def test_each_tie_rule_equals_the_transcription_on_the_blocking_maze(kernel_runs, ties):
-    fast = kernel_runs[ties]
-    act, plan, slip_rng = run_streams(7, 0)
-    states, actions, nexts, q = reference_agents.run(
-        "prioritized-sweeping",
+    kernel_equals_reference(
+        _config(ties, 7),
         world_of("blocking").maze,
-        steps=STEPS,
+        fast=kernel_runs[ties],
         alpha=1.0,
         gamma=0.95,
         epsilon=0.1,
         k=5,
         theta=1e-4,
-        switch_step=SWITCH,
-        act=act,
-        plan=plan,
-        slip_rng=slip_rng,
         queue_ties=ties,
     )
-    assert fast.states.tolist() == states
-    assert fast.actions.tolist() == actions
-    assert fast.next_states.tolist() == nexts
-    assert fast.q_final.tobytes() == q.tobytes()
 
 
 def test_the_tie_rule_decides_the_run(kernel_runs):

@@ -2,14 +2,49 @@
 
 from __future__ import annotations
 
-import reference_agents
+from against_reference import kernel_equals_reference
 from conftest import maze_texts
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from latent.agents.params import AgentParams
-from latent.run.simulate import RunConfig, run_streams, simulate_one, world_for
+from latent.run.simulate import RunConfig
 from latent.world.mazes import parse_maze
+
+STEPS = 150  # a run's length (sr-mb's test runs 100)
+KAPPA, THETA = 0.01, 1e-4  # Dyna-Q+'s bonus, prioritized sweeping's threshold
+
+
+def _config(tmp_path_factory, text, agent, values, seed, switch, slip, tolerance=None, steps=STEPS) -> RunConfig:
+    """The config of ``agent`` with ``values`` on the maze ``text`` (written to a fresh file)."""
+    path = tmp_path_factory.mktemp("m") / "m.txt"
+    path.write_text(text)
+    params = AgentParams.from_mapping(agent, values)
+    return RunConfig(
+        maze=str(path),
+        agent=agent,
+        params=params,
+        steps=steps,
+        switch_step=switch,
+        slip=slip,
+        seed=seed,
+        until_optimal=tolerance,
+    )
+
+
+def _book_values(agent: str, values: dict, k: int, sample: str, ties: str) -> dict:
+    """``values`` and what the book's agent reads besides: k, the planning draw, the bonus, the queue."""
+    values = dict(values)
+    if agent != "q-learning":
+        values["planning_steps"] = k
+    if agent in ("dyna-q", "dyna-q+"):
+        values["planning_sample"] = sample
+    if agent == "dyna-q+":
+        values["kappa"] = KAPPA
+    if agent == "prioritized-sweeping":
+        values["theta"] = THETA
+        values["queue_ties"] = ties
+    return values
 
 
 @given(
@@ -29,57 +64,20 @@ from latent.world.mazes import parse_maze
 def test_kernel_equals_the_book_transcription(
     tmp_path_factory, text, seed, agent, alpha, gamma, epsilon, k, slip, switch, sample, tolerance, ties
 ):
-    path = tmp_path_factory.mktemp("m") / "m.txt"
-    path.write_text(text)
-    values = {"alpha": alpha, "gamma": gamma, "epsilon": epsilon}
-    if agent != "q-learning":
-        values["planning_steps"] = k
-    if agent in ("dyna-q", "dyna-q+"):
-        values["planning_sample"] = sample
-    if agent == "dyna-q+":
-        values["kappa"] = 0.01
-    if agent == "prioritized-sweeping":
-        values["theta"] = 1e-4
-        values["queue_ties"] = ties
-    config = RunConfig(
-        maze=str(path),
-        agent=agent,
-        params=AgentParams.from_mapping(agent, values),
-        steps=150,
-        switch_step=switch,
-        slip=slip,
-        seed=seed,
-        until_optimal=tolerance,
-    )
-    fast = simulate_one(config)
-    limits = None if tolerance is None else config.optimal_limits(world_for(config)).tolist()
-    reached: list[bool] = []
-    act, plan, slip_rng = run_streams(seed, 0)
-    states, actions, nexts, q = reference_agents.run(
-        agent,
+    values = _book_values(agent, {"alpha": alpha, "gamma": gamma, "epsilon": epsilon}, k, sample, ties)
+    config = _config(tmp_path_factory, text, agent, values, seed, switch, slip, tolerance)
+    kernel_equals_reference(
+        config,
         parse_maze(text),
-        steps=150,
         alpha=alpha,
         gamma=gamma,
         epsilon=epsilon,
         k=k,
-        kappa=0.01,
-        theta=1e-4,
-        slip=slip,
-        switch_step=switch,
-        act=act,
-        plan=plan,
-        slip_rng=slip_rng,
+        kappa=KAPPA,
+        theta=THETA,
         planning_sample=sample,
         queue_ties=ties,
-        optimal_limits=limits,
-        reached=reached,
     )
-    assert fast.reached_optimal == bool(reached)
-    assert fast.states.tolist() == states
-    assert fast.actions.tolist() == actions
-    assert fast.next_states.tolist() == nexts
-    assert fast.q_final.tobytes() == q.tobytes()
 
 
 @given(
@@ -102,60 +100,24 @@ def test_kernel_count_models_equal_the_transcription(
 ):
     """The count models (S&B section 8.5; Moore & Atkeson 1993 for prioritized sweeping), bit for bit,
     down to the model's outcome cells and decayed counts."""
-    path = tmp_path_factory.mktemp("m") / "m.txt"
-    path.write_text(text)
-    values = {
-        "alpha": alpha,
-        "gamma": gamma,
-        "epsilon": epsilon,
-        "planning_steps": k,
-        "model": model,
-        "model_decay": decay,
-    }
-    if agent in ("dyna-q", "dyna-q+"):
-        values["planning_sample"] = sample
-    if agent == "dyna-q+":
-        values["kappa"] = 0.01
-    if agent == "prioritized-sweeping":
-        values["theta"] = 1e-4
-        values["queue_ties"] = ties
-    config = RunConfig(
-        maze=str(path),
-        agent=agent,
-        params=AgentParams.from_mapping(agent, values),
-        steps=150,
-        switch_step=switch,
-        slip=slip,
-        seed=seed,
-    )
-    fast = simulate_one(config)
-    act, plan, slip_rng = run_streams(seed, 0)
+    values = {"alpha": alpha, "gamma": gamma, "epsilon": epsilon, "model": model, "model_decay": decay}
+    config = _config(tmp_path_factory, text, agent, _book_values(agent, values, k, sample, ties), seed, switch, slip)
     counts: dict = {}
-    states, actions, nexts, q = reference_agents.run(
-        agent,
+    fast = kernel_equals_reference(
+        config,
         parse_maze(text),
-        steps=150,
         alpha=alpha,
         gamma=gamma,
         epsilon=epsilon,
         k=k,
-        kappa=0.01,
-        theta=1e-4,
-        slip=slip,
-        switch_step=switch,
-        act=act,
-        plan=plan,
-        slip_rng=slip_rng,
+        kappa=KAPPA,
+        theta=THETA,
         planning_sample=sample,
         queue_ties=ties,
         model_kind=model,
         model_decay=decay,
         counts_out=counts,
     )
-    assert fast.states.tolist() == states
-    assert fast.actions.tolist() == actions
-    assert fast.next_states.tolist() == nexts
-    assert fast.q_final.tobytes() == q.tobytes()
     kernel_model = {}
     for pair in range(fast.model_outcomes.shape[0]):
         used = fast.model_outcomes[pair] >= 0
@@ -185,48 +147,14 @@ def test_kernel_sr_agents_equal_the_transcription(
 ):
     """sr-td and sr-dyna (latent.agents.successor) against reference_agents.SuccessorReference, bit
     for bit: the steps, Q = M w, and the counts of SR row updates."""
-    path = tmp_path_factory.mktemp("m") / "m.txt"
-    path.write_text(text)
     values = {"alpha": alpha, "alpha_w": alpha_w, "gamma": gamma, "epsilon": epsilon}
     if agent == "sr-dyna":
         values["planning_steps"] = k
-    config = RunConfig(
-        maze=str(path),
-        agent=agent,
-        params=AgentParams.from_mapping(agent, values),
-        steps=150,
-        switch_step=switch,
-        slip=slip,
-        seed=seed,
-        until_optimal=tolerance,
+    config = _config(tmp_path_factory, text, agent, values, seed, switch, slip, tolerance)
+    fast = kernel_equals_reference(
+        config, parse_maze(text), alpha=alpha, alpha_w=alpha_w, gamma=gamma, epsilon=epsilon, k=k
     )
-    fast = simulate_one(config)
-    limits = None if tolerance is None else config.optimal_limits(world_for(config)).tolist()
-    reached: list[bool] = []
-    act, plan, slip_rng = run_streams(seed, 0)
-    states, actions, nexts, q = reference_agents.run(
-        agent,
-        parse_maze(text),
-        steps=150,
-        alpha=alpha,
-        alpha_w=alpha_w,
-        gamma=gamma,
-        epsilon=epsilon,
-        k=k,
-        slip=slip,
-        switch_step=switch,
-        act=act,
-        plan=plan,
-        slip_rng=slip_rng,
-        optimal_limits=limits,
-        reached=reached,
-    )
-    assert fast.reached_optimal == bool(reached)
-    assert fast.states.tolist() == states
-    assert fast.actions.tolist() == actions
-    assert fast.next_states.tolist() == nexts
-    assert fast.q_final.tobytes() == q.tobytes()
-    assert fast.updates == len(states) * (1 + (k if agent == "sr-dyna" else 0))
+    assert fast.updates == len(fast.states) * (1 + (k if agent == "sr-dyna" else 0))
 
 
 @settings(max_examples=12)
@@ -241,40 +169,12 @@ def test_kernel_sr_agents_equal_the_transcription(
 )
 def test_kernel_sr_mb_equals_the_transcription(tmp_path_factory, text, seed, alpha_w, gamma, epsilon, slip, switch):
     """sr-mb (M recomputed by Gauss-Jordan from the learned model) against the transcription, bit for bit."""
-    path = tmp_path_factory.mktemp("m") / "m.txt"
-    path.write_text(text)
     values = {"alpha_w": alpha_w, "gamma": gamma, "epsilon": epsilon}
-    config = RunConfig(
-        maze=str(path),
-        agent="sr-mb",
-        params=AgentParams.from_mapping("sr-mb", values),
-        steps=100,
-        switch_step=switch,
-        slip=slip,
-        seed=seed,
-    )
-    fast = simulate_one(config)
-    act, plan, slip_rng = run_streams(seed, 0)
+    config = _config(tmp_path_factory, text, "sr-mb", values, seed, switch, slip, steps=100)
     learner: list = []
-    states, actions, nexts, q = reference_agents.run(
-        "sr-mb",
-        parse_maze(text),
-        steps=100,
-        alpha=None,
-        alpha_w=alpha_w,
-        gamma=gamma,
-        epsilon=epsilon,
-        slip=slip,
-        switch_step=switch,
-        act=act,
-        plan=plan,
-        slip_rng=slip_rng,
-        learner_out=learner,
+    fast = kernel_equals_reference(
+        config, parse_maze(text), alpha=None, alpha_w=alpha_w, gamma=gamma, epsilon=epsilon, learner_out=learner
     )
-    assert fast.states.tolist() == states
-    assert fast.actions.tolist() == actions
-    assert fast.next_states.tolist() == nexts
-    assert fast.q_final.tobytes() == q.tobytes()
     assert fast.updates == learner[0].updates()
 
 
@@ -294,39 +194,17 @@ def test_kernel_mbv_equals_the_transcription(
 ):
     """mbv (value iteration on the learned model after every real step) against the transcription,
     bit for bit, with both ends of its stopping rule (the tolerance and the sweep cap)."""
-    path = tmp_path_factory.mktemp("m") / "m.txt"
-    path.write_text(text)
     values = {"gamma": gamma, "epsilon": epsilon, "sweep_tolerance": tolerance, "max_sweeps": max_sweeps}
-    config = RunConfig(
-        maze=str(path),
-        agent="mbv",
-        params=AgentParams.from_mapping("mbv", values),
-        steps=150,
-        switch_step=switch,
-        slip=slip,
-        seed=seed,
-    )
-    fast = simulate_one(config)
-    act, plan, slip_rng = run_streams(seed, 0)
+    config = _config(tmp_path_factory, text, "mbv", values, seed, switch, slip)
     learner: list = []
-    states, actions, nexts, q = reference_agents.run(
-        "mbv",
+    fast = kernel_equals_reference(
+        config,
         parse_maze(text),
-        steps=150,
         alpha=None,
         gamma=gamma,
         epsilon=epsilon,
-        slip=slip,
-        switch_step=switch,
-        act=act,
-        plan=plan,
-        slip_rng=slip_rng,
         learner_out=learner,
         sweep_tolerance=tolerance,
         max_sweeps=max_sweeps,
     )
-    assert fast.states.tolist() == states
-    assert fast.actions.tolist() == actions
-    assert fast.next_states.tolist() == nexts
-    assert fast.q_final.tobytes() == q.tobytes()
     assert fast.updates == learner[0].updates()

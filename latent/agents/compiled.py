@@ -1,9 +1,11 @@
 """Compiled pieces every tabular agent shares: the greatest action value and epsilon-greedy acting
-with ties among maximal actions broken uniformly at random (one draw from the acting stream)."""
+with ties among maximal actions broken uniformly at random (one draw from the acting stream), and
+the registration of the two for a family that acts on its Q (:func:`acts_on_q`)."""
 
 from __future__ import annotations
 
 from latent.common.jit import njit
+from latent.run.loop import act, implements, values
 
 
 @njit(nogil=True, cache=True, inline="always")
@@ -41,3 +43,17 @@ def epsilon_greedy(q, s, epsilon, rng):
                 return b
             pick -= 1
     return 3
+
+
+def acts_on_q(params_class: type) -> None:
+    """Register the loop's ``act`` and ``values`` (:mod:`latent.run.loop`) for the family of
+    ``params_class``: it acts :func:`epsilon_greedy` on ``q`` with ``params.epsilon``, and ``q`` is
+    its values at every step (``values`` does nothing). Every built-in family does both."""
+
+    @implements(act, params_class)
+    def _act(params, state, q, s, rng):
+        return epsilon_greedy(q, s, params.epsilon, rng)
+
+    @implements(values, params_class)
+    def _values(params, state, q):
+        return None

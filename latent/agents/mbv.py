@@ -22,7 +22,7 @@ transition and policy revaluation alike. This is that learner in its plainest ta
   0.1): goals in steps 1001-1500 / 2501-3000, 0.3 / 2.7 with tolerance 1e-8 against 4.8 / 16.2 with
   0, at 104 against 528 backups a step;
 - untried pairs keep Q = 0 (nothing is known of them; the rewards of these mazes are >= 0);
-- acting is epsilon-greedy on Q with ties broken uniformly at random (:func:`epsilon_greedy`).
+- acting is epsilon-greedy on Q with ties broken uniformly at random (:func:`latent.agents.compiled.epsilon_greedy`).
 
 Once the model holds every reachable pair, Q is value iteration on the true world
 (``tests/test_mbv.py`` checks it against :func:`latent.analysis.oracles.value_iteration`).
@@ -33,10 +33,10 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-from latent.agents.compiled import epsilon_greedy
+from latent.agents.compiled import acts_on_q
 from latent.agents.models import N_OBSERVED, Model, allocate_model, last_target, model_view, observe
 from latent.common.constants import MODEL_LAST as LAST
-from latent.run.loop import act, implements, learn, values
+from latent.run.loop import implements, learn
 
 
 class Params(NamedTuple):
@@ -67,14 +67,7 @@ def model_arrays(state: State, params: Params, n_states: int):
     return model_view(state.model, False)
 
 
-@implements(act, Params)
-def _act(params, state, q, s, rng):
-    return epsilon_greedy(q, s, params.epsilon, rng)
-
-
-@implements(values, Params)
-def _values(params, state, q):
-    return None
+acts_on_q(Params)
 
 
 @implements(learn, Params)

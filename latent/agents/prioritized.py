@@ -38,7 +38,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from latent.agents.compiled import epsilon_greedy, max4
+from latent.agents.compiled import acts_on_q, max4
 from latent.agents.models import (
     Model,
     allocate_model,
@@ -53,7 +53,7 @@ from latent.common.constants import MODEL_CODES
 from latent.common.constants import MODEL_LAST as LAST
 from latent.common.constants import MODEL_SAMPLE as SAMPLE
 from latent.common.jit import njit
-from latent.run.loop import act, implements, learn, values
+from latent.run.loop import implements, learn
 
 HEAP_SIZE, SEQ = 0, 1  # indices into State.counts
 TIES_INDEX, TIES_FIFO, TIES_RANDOM = 0, 1, 2
@@ -266,14 +266,7 @@ def _heap_pop_random(heap, pos, pri, key, size, tied, stack, rng):
     return pair, _heap_remove(heap, pos, pri, key, size, pair)
 
 
-@implements(act, Params)
-def _act(params, state, q, s, rng):
-    return epsilon_greedy(q, s, params.epsilon, rng)
-
-
-@implements(values, Params)
-def _values(params, state, q):
-    return None
+acts_on_q(Params)
 
 
 @implements(learn, Params)

@@ -84,12 +84,12 @@ from typing import NamedTuple
 
 import numpy as np
 
-from latent.agents.compiled import epsilon_greedy, max4
+from latent.agents.compiled import acts_on_q, max4
 from latent.agents.models import N_OBSERVED, Model, allocate_model, model_view, observe
 from latent.common.constants import MODEL_LAST as LAST
 from latent.common.errors import ConfigError
 from latent.common.jit import njit
-from latent.run.loop import act, implements, learn, values
+from latent.run.loop import implements, learn
 
 MAX_SR_STATES = 4096  # M is 4S x S float64: 537 MB at this size
 MAX_SR_MB_STATES = 400  # sr-mb inverts an S x S matrix, O(S^3), whenever its model or policy changes
@@ -280,14 +280,7 @@ def recompute(state, q, epsilon, gamma, n_observed):
         q[p >> 2, p & 3] = row_value(m, w, p)
 
 
-@implements(act, Params)
-def _act(params, state, q, s, rng):
-    return epsilon_greedy(q, s, params.epsilon, rng)
-
-
-@implements(values, Params)
-def _values(params, state, q):
-    return None  # q holds M w at all times (module docstring)
+acts_on_q(Params)
 
 
 @implements(learn, Params)

@@ -30,7 +30,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from latent.agents.compiled import epsilon_greedy, max4
+from latent.agents.compiled import acts_on_q, max4
 from latent.agents.models import (
     N_OBSERVED,
     N_VISITED,
@@ -47,7 +47,7 @@ from latent.common.constants import MODEL_CODES
 from latent.common.constants import MODEL_LAST as LAST
 from latent.common.constants import MODEL_SAMPLE as SAMPLE
 from latent.common.jit import njit
-from latent.run.loop import act, implements, learn, values
+from latent.run.loop import implements, learn
 
 
 class Params(NamedTuple):
@@ -94,14 +94,7 @@ def model_arrays(state: State, params: Params, n_states: int):
     return model_view(state.model, params.model_kind != LAST)
 
 
-@implements(act, Params)
-def _act(params, state, q, s, rng):
-    return epsilon_greedy(q, s, params.epsilon, rng)
-
-
-@implements(values, Params)
-def _values(params, state, q):
-    return None
+acts_on_q(Params)
 
 
 @implements(learn, Params)

@@ -56,15 +56,11 @@ free cells white, one-way doors light blue, start green, goal gold, the agent a 
 
 from __future__ import annotations
 
-from typing import Any, SupportsFloat
-
-import gymnasium
 import numpy as np
 from gymnasium import spaces
-from gymnasium.error import ResetNeeded
 
-from latent.common.errors import ConfigError
 from latent.run.settings import setting
+from latent.world.clocked_env import ClockedEnv
 from latent.world.env_ids import REGISTERED  # noqa: F401  (the registered ids, re-exported)
 from latent.world.mazes import Maze, load_maze
 from latent.world.observations import check_obs, obs_space, observe
@@ -81,7 +77,7 @@ _COLOURS = {
 }
 
 
-class MazeEnv(gymnasium.Env):
+class MazeEnv(ClockedEnv):
     """A ``latent`` maze as a Gymnasium environment (see the module docstring for the contract)."""
 
     metadata = {"render_modes": ["ansi", "rgb_array"], "render_fps": 8}
@@ -97,89 +93,33 @@ class MazeEnv(gymnasium.Env):
         render_mode: str | None = None,
         obs: str = "index",
     ) -> None:
-        # The run schema's env settings (latent.run.settings, env=True): one conversion and range check each.
-        switch_step = setting("switch_step").parse(switch_step)
+        switch_step, reward_from_episode, max_episode_steps = self._init_clock(
+            switch_step, reward_from_episode, max_episode_steps, render_mode
+        )
         slip = setting("slip").parse(slip)
-        reward_from_episode = setting("reward_from_episode").parse(reward_from_episode)
-        max_episode_steps = setting("max_episode_steps").parse(max_episode_steps)
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ConfigError(f"render_mode: {render_mode!r} must be one of {', '.join(self.metadata['render_modes'])}")
         self.maze: Maze = maze if isinstance(maze, Maze) else load_maze(maze)
         self.world: World = build_world(self.maze)
         self.switch_step = None if switch_step is None else int(switch_step)
         self.slip = float(slip)
         self.reward_from_episode = reward_from_episode
         self.max_episode_steps = max_episode_steps
-        self.render_mode = render_mode
         self.action_space = spaces.Discrete(4)
         self.obs = check_obs(obs, grid=True)
         self.observation_space = obs_space(self.obs, self.maze.n_states, self.maze.rows, self.maze.cols)
         # The world's tables as nested lists: the same numbers, one Python lookup a step.
         self._next_state: list[list[list[int]]] = self.world.next_state.tolist()
-        self._switch = self.switch_step or 0
-        self._reward_from = None if reward_from_episode is None else reward_from_episode - 1  # 0-based
-        self._cap = max_episode_steps or 0
         self._goal = int(self.maze.goal)
         self._start = int(self.maze.start)
-        self._t = 0
-        self._episode = 0
-        self._in_episode = 0
         self._s = self._start
-        self._done = True
-        self._restarted = False
-
-    # -- the clock -------------------------------------------------------------------------
-    @property
-    def global_step(self) -> int:
-        """Steps taken since the world was (re)started."""
-        return self._t
-
-    @property
-    def episode(self) -> int:
-        """0-based index of the current episode."""
-        return self._episode
-
-    @property
-    def phase(self) -> int:
-        """0 before the switch, 1 once ``switch_step`` global steps have been taken."""
-        return 1 if (self._switch > 0 and self._t >= self._switch) else 0
 
     def _info(self) -> dict[str, int]:
         r, c = divmod(self._s, self.maze.cols)
         return {"row": r, "col": c, "episode": self._episode, "step": self._t, "phase": self.phase}
 
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[int, dict[str, int]]:
-        super().reset(seed=seed)
-        options = options or {}
-        unknown = set(options) - {"restart"}
-        if unknown:
-            raise ConfigError(
-                f"reset options: unknown key(s) {', '.join(sorted(map(str, unknown)))} (expected 'restart')"
-            )
-        if seed is not None or options.get("restart") or not self._restarted:
-            self._t = 0
-            self._episode = 0
-            self._restarted = True
-        elif self._in_episode > 0:
-            self._episode += 1
-        self._in_episode = 0
-        self._s = self._start
-        self._done = False
-        return self._observe(self._s), self._info()
+    def _start_state(self) -> int:
+        return self._start
 
-    def step(self, action) -> tuple[int, SupportsFloat, bool, bool, dict[str, int]]:
-        if self._done:
-            raise ResetNeeded("the episode has ended (or never began): call reset() before step()")
-        if type(action) is not int:
-            if isinstance(action, np.ndarray) and action.shape == () and np.issubdtype(action.dtype, np.integer):
-                action = action[()]  # a 0-d integer array, as action_space.contains accepts
-            if isinstance(action, (bool, np.bool_)) or not isinstance(action, (int, np.integer)):
-                raise ValueError(f"action {action!r} is not an integer in 0..3")
-            action = int(action)
-        if not 0 <= action < 4:
-            raise ValueError(f"action {action} is outside 0..3")
-        self._t += 1
-        phase = 1 if (self._switch > 0 and self._t > self._switch) else 0
+    def _move(self, phase: int, action: int) -> tuple[int, bool, float]:
         move = action
         if self.slip > 0.0:
             rng = self.np_random
@@ -188,12 +128,7 @@ class MazeEnv(gymnasium.Env):
                 move = other if other < action else other + 1
         s2 = self._next_state[phase][self._s][move]
         terminated = s2 == self._goal
-        reward = 1.0 if (terminated and self._reward_from is not None and self._episode >= self._reward_from) else 0.0
-        self._in_episode += 1
-        truncated = (not terminated) and self._cap > 0 and self._in_episode >= self._cap
-        self._s = s2
-        self._done = terminated or truncated
-        return self._observe(s2), reward, terminated, truncated, self._info()
+        return s2, terminated, 1.0 if terminated else 0.0
 
     def _observe(self, s: int):
         """The observation of ``s`` under the ``obs`` option (:mod:`latent.world.observations`)."""
@@ -203,13 +138,6 @@ class MazeEnv(gymnasium.Env):
         return observe(self.obs, s, m.n_states, cols=m.cols, rows=m.rows, walls=m.walls[self.phase], goal=self._goal)
 
     # -- rendering -------------------------------------------------------------------------
-    def render(self):
-        if self.render_mode == "ansi":
-            return self._render_ansi()
-        if self.render_mode == "rgb_array":
-            return self._render_rgb()
-        return None
-
     def _render_ansi(self) -> str:
         lines = self.maze.lines(self.phase)
         ar, ac = divmod(self._s, self.maze.cols)
@@ -217,7 +145,7 @@ class MazeEnv(gymnasium.Env):
         for r, line in enumerate(lines):
             row = "".join("@" if (r, c) == (ar, ac) else ch for c, ch in enumerate(line))
             out.append("  " + " ".join(row))
-        out.append(f"  step {self._t}, episode {self._episode}, phase {self.phase}")
+        out.append(self._status())
         return "\n".join(out) + "\n"
 
     def _render_rgb(self) -> np.ndarray:

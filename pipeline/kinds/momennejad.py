@@ -44,7 +44,7 @@ from latent.common.errors import ConfigError, LatentError
 from latent.run.config import RunConfig
 from latent.world.transitions import world_of
 from pipeline.claims import Targets, claim_lines, fmt
-from pipeline.experiments import Curve, Experiment, check_keys
+from pipeline.experiments import Curve, Experiment, agent_specs, check_keys
 from pipeline.figures import figure, save
 
 TABLES = ("curves",)
@@ -115,15 +115,8 @@ def parse(name: str, raw: dict, where: str) -> Experiment:
         raise ConfigError(f"{where}: the three graphs' trials differ in length ({sorted(lengths)})")
     (l0, l1) = lengths.pop()
     switch = learn * l0
-    agents = raw["agents"]
-    if not isinstance(agents, dict) or not agents:
-        raise ConfigError(f"{where}.agents: expected a mapping of label -> {{agent: ..., parameters}}")
     curves = []
-    for label, spec in agents.items():
-        at = f"{where}.agents.{label}"
-        if not isinstance(spec, dict) or "agent" not in spec:
-            raise ConfigError(f"{at}.agent: missing")
-        values = {k: v for k, v in spec.items() if k != "agent"}
+    for label, at, spec, values in agent_specs(raw, where):
         common = {"runs": raw["runs"], "seed": raw["seed"]}
         first = RunConfig.build(
             GRAPHS["control"],

@@ -27,7 +27,7 @@ from latent.run.config import RunConfig
 from latent.tasks.phases import REPLAYING, Phase, Task, check_task
 from latent.world.transitions import world_of
 from pipeline.claims import Targets, claim_lines, fmt
-from pipeline.experiments import Experiment, check_keys
+from pipeline.experiments import Experiment, agent_specs, check_keys
 
 TABLES = ("curves",)
 RECORDED = False
@@ -207,16 +207,9 @@ def parse(name: str, raw: dict, where: str) -> Experiment:
                 )
     runs = _int(raw["runs"], f"{where}.runs", 1, 100_000)
     seed = _int(raw["seed"], f"{where}.seed", 0, 2**63 - 1)
-    agents = raw["agents"]
-    if not isinstance(agents, dict) or not agents:
-        raise ConfigError(f"{where}.agents: expected a mapping of label -> {{agent: ..., parameters}}")
     curves = {}
-    for label, spec in agents.items():
-        at = f"{where}.agents.{label}"
-        if not isinstance(spec, dict) or "agent" not in spec:
-            raise ConfigError(f"{at}.agent: missing")
+    for label, at, spec, values in agent_specs(raw, where, reserved=("replay",)):
         replay = _int(spec.get("replay", 0), f"{at}.replay", 0, 10_000_000)
-        values = {k: v for k, v in spec.items() if k not in ("agent", "replay")}
         config = RunConfig.build(
             raw["maze"], spec["agent"], values, {"steps": 1}, where=f"{where}.", where_params=f"{at}."
         )

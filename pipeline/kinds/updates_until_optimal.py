@@ -39,7 +39,7 @@ from latent.common.errors import ConfigError, LatentError
 from latent.run.config import RunConfig
 from latent.world.transitions import world_of
 from pipeline.claims import Targets, claim_lines, fmt
-from pipeline.experiments import Curve, Experiment
+from pipeline.experiments import Curve, Experiment, agent_specs
 
 TABLES = ("curves", "ratios")
 RECORDED = False
@@ -112,11 +112,7 @@ def parse(name: str, raw: dict, where: str) -> Experiment:
     cap = _int(raw["cap_steps"], f"{where}.cap_steps", 1, 100_000_000)
     seed = _int(raw["seed"], f"{where}.seed", 0)
     curves = []
-    for agent_label, spec in agents.items():
-        at = f"{where}.agents.{agent_label}"
-        if not isinstance(spec, dict) or "agent" not in spec:
-            raise ConfigError(f"{at}.agent: missing")
-        values = {k: v for k, v in spec.items() if k != "agent"}
+    for agent_label, at, spec, values in agent_specs(raw, where):
         for f in factors:
             protocol = {"steps": cap, "until_optimal": raw["until_optimal"], "totals_only": True, "runs": runs[f]}
             config = RunConfig.build(
