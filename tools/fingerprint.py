@@ -14,7 +14,8 @@ It prints one line per group and a final ``all`` line. The groups:
 - ``python``: examples/agents' plain-Python Dyna-Q and SR agent through the Python runner (and so
   through :class:`latent.world.env.MazeEnv` / :class:`latent.world.graph_env.GraphEnv`);
 - ``env``: every registered Gymnasium id under every observation option it takes, 600 steps of
-  seeded random actions with resets: observations, rewards, flags, ``info`` and ``render()``.
+  seeded random actions with resets: observations, rewards, flags, ``info`` and ``render()``; and a
+  stochastic graph's GraphEnv (several outcomes per action).
 
 ``--verbose`` prints one line per run as well (to find which run differs).
 """
@@ -144,6 +145,45 @@ def envs(verbose: bool):
                 rgb.reset(seed=seed)
                 h.update(rgb.render().tobytes())
             yield f"env {env_id} obs {obs} seed {seed}", h.hexdigest()
+    yield from _stochastic_graph()
+
+
+STOCHASTIC_GRAPH = """state a
+state b
+state h reward 1 terminal
+state t reward 3 terminal
+edge a flip h 0.25
+edge a flip t 0.5
+edge a flip b 0.25
+edge a walk b
+edge b flip h 0.5
+edge b flip a 0.5
+start a
+switch
+reward t 2
+start b a
+"""
+
+
+def _stochastic_graph():
+    """GraphEnv's draws among several outcomes (no built-in graph has any)."""
+    import tempfile
+
+    from latent.world.graph_env import GraphEnv
+
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "coin.graph"
+        path.write_text(STOCHASTIC_GRAPH)
+        for seed in SEEDS:
+            env = GraphEnv(str(path), switch_step=300, render_mode="ansi", reward_from_episode=3)
+            h = hashlib.sha256()
+            o, info = env.reset(seed=seed)
+            for a in np.random.default_rng(seed).integers(0, 4, 600).tolist():
+                o, r, term, trunc, info = env.step(a)
+                h.update(repr((o, r, term, trunc, sorted(info.items()), env.render())).encode())
+                if term or trunc:
+                    o, info = env.reset()
+            yield f"env stochastic graph seed {seed}", h.hexdigest()
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -7,14 +7,18 @@ began. ``reset()`` starts a new episode and keeps the clock (an episode abandone
 takes a new episode index); ``reset(seed=...)``, ``reset(options={"restart": True})`` and the first
 ``reset`` after construction restart it: step 0, episode 0, phase 0. ``step`` checks the action
 (an integer in 0..3, or a 0-d integer array as ``action_space.contains`` accepts), advances the
-clock, asks the subclass for the move (:meth:`ClockedEnv._move`), pays its reward only from the
-``reward_from_episode``-th episode on, and truncates (``truncated=True``) after
-``max_episode_steps`` steps of an episode unless the move terminated it. Stepping after the
-episode ended raises ``gymnasium.error.ResetNeeded``.
+clock, slips (with probability ``slip``, from ``np_random``, the move goes in a uniformly random
+other direction: the kernel's two draws, in its order), moves (one lookup in the deterministic
+table, or, in a world without one, :meth:`ClockedEnv._move`), pays the reward of entering the next
+state only from the ``reward_from_episode``-th episode on, ends the episode on entering a terminal
+state (the tables of :meth:`ClockedEnv._set_tables`) and truncates (``truncated=True``) after ``max_episode_steps`` steps of
+an episode unless the move terminated it. Stepping after the episode ended raises
+``gymnasium.error.ResetNeeded``.
 
-A subclass calls :meth:`ClockedEnv._init_clock` in its constructor and defines ``_move``,
-``_start_state``, ``_observe``, ``_info`` and ``_render_ansi`` (and ``_render_rgb`` if it offers
-``"rgb_array"``).
+A subclass calls :meth:`ClockedEnv._init_clock` at the start of its constructor and
+:meth:`ClockedEnv._set_tables` once ``obs`` is set; sets ``_slip`` (0 by default) and the state
+``_s``; and defines ``_start_state``, ``_observe``, ``_info``, ``_render_ansi`` (and ``_render_rgb``
+if it offers ``"rgb_array"``) and, for a world without a deterministic table, ``_move``.
 """
 
 from __future__ import annotations
@@ -56,7 +60,19 @@ class ClockedEnv(gymnasium.Env):
         self._in_episode = 0
         self._done = True
         self._restarted = False
+        self._slip = 0.0
         return switch_step, reward_from_episode, max_episode_steps
+
+    def _set_tables(self, next_state: list | None, reward: list, terminal: list) -> None:
+        """The world's tables as nested lists, one Python lookup a step: ``next_state[phase][s][move]``
+        (None where a move may have several outcomes: :meth:`_move` draws them), ``reward[phase][s]``
+        paid and ``terminal[phase][s]`` on entering ``s``."""
+        self._next = next_state
+        # (terminated, reward) of entering s, in an episode that pays and in one that does not
+        self._paid = [list(zip(t, r)) for t, r in zip(terminal, reward)]
+        self._unpaid = [[(t, 0.0) for t in row] for row in terminal]
+        self._entering = self._unpaid
+        self._index = self.obs == "index"  # the observation is the state: no call
 
     # -- the clock -------------------------------------------------------------------------
     @property
@@ -83,9 +99,9 @@ class ClockedEnv(gymnasium.Env):
         """The state the episode just begun starts in (the clock already counts it)."""
         raise NotImplementedError
 
-    def _move(self, phase: int, action: int) -> tuple[int, bool, float]:
-        """(next state, terminated, reward before ``reward_from_episode``) of ``action`` from the
-        current state in ``phase``, the phase the move faces."""
+    def _move(self, phase: int, move: int) -> int:
+        """The next state of ``move`` from the current state in ``phase`` (the phase the move faces),
+        in a world without a deterministic table ``_next``."""
         raise NotImplementedError
 
     def _observe(self, s: int):
@@ -110,6 +126,8 @@ class ClockedEnv(gymnasium.Env):
         elif self._in_episode > 0:
             self._episode += 1
         self._in_episode = 0
+        paid = self._reward_from is not None and self._episode >= self._reward_from
+        self._entering = self._paid if paid else self._unpaid
         self._s = self._start_state()
         self._done = False
         return self._observe(self._s), self._info()
@@ -126,14 +144,21 @@ class ClockedEnv(gymnasium.Env):
         if not 0 <= action < 4:
             raise ValueError(f"action {action} is outside 0..3")
         self._t += 1
-        s2, terminated, reward = self._move(1 if (self._switch > 0 and self._t > self._switch) else 0, action)
-        if self._reward_from is None or self._episode < self._reward_from:
-            reward = 0.0
+        phase = 1 if (self._switch > 0 and self._t > self._switch) else 0
+        move = action
+        if self._slip > 0.0:
+            rng = self.np_random
+            if rng.random() < self._slip:  # the kernel's slip draws, in its order
+                other = int(rng.random() * 3.0)
+                move = other if other < action else other + 1
+        table = self._next
+        s2 = table[phase][self._s][move] if table is not None else self._move(phase, move)
+        terminated, reward = self._entering[phase][s2]
         self._in_episode += 1
         truncated = (not terminated) and self._cap > 0 and self._in_episode >= self._cap
         self._s = s2
         self._done = terminated or truncated
-        return self._observe(s2), reward, terminated, truncated, self._info()
+        return (s2 if self._index else self._observe(s2)), reward, terminated, truncated, self._info()
 
     def render(self):
         if self.render_mode == "ansi":

@@ -106,8 +106,9 @@ class MazeEnv(ClockedEnv):
         self.action_space = spaces.Discrete(4)
         self.obs = check_obs(obs, grid=True)
         self.observation_space = obs_space(self.obs, self.maze.n_states, self.maze.rows, self.maze.cols)
-        # The world's tables as nested lists: the same numbers, one Python lookup a step.
-        self._next_state: list[list[list[int]]] = self.world.next_state.tolist()
+        # 1 on entering the goal, which ends the episode
+        self._set_tables(self.world.next_state.tolist(), self.world.reward.tolist(), self.world.terminal.tolist())
+        self._slip = self.slip
         self._goal = int(self.maze.goal)
         self._start = int(self.maze.start)
         self._s = self._start
@@ -118,17 +119,6 @@ class MazeEnv(ClockedEnv):
 
     def _start_state(self) -> int:
         return self._start
-
-    def _move(self, phase: int, action: int) -> tuple[int, bool, float]:
-        move = action
-        if self.slip > 0.0:
-            rng = self.np_random
-            if rng.random() < self.slip:  # the kernel's slip draws, in its order
-                other = int(rng.random() * 3.0)
-                move = other if other < action else other + 1
-        s2 = self._next_state[phase][self._s][move]
-        terminated = s2 == self._goal
-        return s2, terminated, 1.0 if terminated else 0.0
 
     def _observe(self, s: int):
         """The observation of ``s`` under the ``obs`` option (:mod:`latent.world.observations`)."""

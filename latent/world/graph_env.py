@@ -52,8 +52,9 @@ class GraphEnv(ClockedEnv):
         self.action_space = spaces.Discrete(4)
         self.observation_space = obs_space(self.obs, self.graph.n_states)
         self._outcomes = self.graph.outcomes
-        self._reward = self.graph.reward.tolist()
-        self._terminal = self.graph.terminal.tolist()
+        deterministic = all(len(outs) == 1 for phase in self._outcomes for state in phase for outs in state)
+        table = [[[outs[0][0] for outs in state] for state in phase] for phase in self._outcomes]
+        self._set_tables(table if deterministic else None, self.graph.reward.tolist(), self.graph.terminal.tolist())
         self._starts = [list(map(int, s)) for s in self.graph.starts]
         self._s = self._starts[0][0]
 
@@ -67,8 +68,9 @@ class GraphEnv(ClockedEnv):
         starts = self._starts[self.phase]
         return starts[self._episode % len(starts)]
 
-    def _move(self, phase: int, action: int) -> tuple[int, bool, float]:
-        outs = self._outcomes[phase][self._s][action]
+    def _move(self, phase: int, move: int) -> int:
+        """One draw ``u`` from ``np_random`` when the action has several outcomes (module docstring)."""
+        outs = self._outcomes[phase][self._s][move]
         s2 = outs[0][0]
         if len(outs) > 1:
             u, acc = self.np_random.random(), 0.0
@@ -78,7 +80,7 @@ class GraphEnv(ClockedEnv):
                 if u < acc:
                     s2 = target
                     break
-        return s2, bool(self._terminal[phase][s2]), float(self._reward[phase][s2])
+        return s2
 
     def _render_ansi(self) -> str:
         lines = self.graph.lines(self.phase)
