@@ -448,12 +448,16 @@ stages:
       - results/code/simulate-momennejad.txt
       - results/code/aggregate-momennejad.txt
       - results/code/plot-momennejad.txt
+      - results/code/record.txt
       - results/params/${item}.yaml
       outs:
       - results/${item}/runs.json:
           cache: false
           persist: true
       - results/${item}/curves.csv:
+          cache: false
+          persist: true
+      - results/${item}/cumulative.csv:
           cache: false
           persist: true
       - results/${item}/metrics.json:

@@ -40,14 +40,22 @@ CODE_FINGERPRINT = RESULTS / "code" / "record.txt"
 
 def record_experiment(exp: Experiment, path, cumulative: pd.DataFrame, chosen: dict[str, list[dict]]) -> None:
     """``cumulative`` is the aggregate stage's band table (curve, step, mean, low, high); ``chosen``
-    its ``recorded_runs`` (``{curve: [{"run", "outcome"}]}``; a curve left out shows run 0)."""
+    its ``recorded_runs`` (``{curve: [{"run", "outcome"}]}``; a curve left out shows run 0). A kind
+    with ``recorded_curves(exp)`` records those curves only (``momennejad``: not the learning
+    curve, the first phase of every condition's run). A graph world is drawn as a graph
+    (:mod:`latent.recording.graph_writer`), each run on its own curve's graph."""
     import numpy as np
 
     from latent.recording.from_config import record, trace_for
     from latent.recording.trace import run_label
+    from pipeline import kinds
 
+    only = getattr(kinds.get(exp.kind), "recorded_curves", None)
+    shown = set(only(exp)) if only is not None else None
     traces = []
     for c in exp.curves:
+        if shown is not None and c.label not in shown:
+            continue
         rows = cumulative[cumulative["curve"] == c.label].sort_values("step")
         # The band is estimated on a step grid; the viewer draws it per step, straight between.
         every_step = np.arange(1, int(rows["step"].max()) + 1)

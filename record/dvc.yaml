@@ -6,7 +6,7 @@ stages:
     wdir: ..
     cmd: python -m pipeline.record --stale paper-blocking paper-shortcut sb-blocking sb-blocking-ties sb-shortcut
       ablation-blocking-long ablation-blocking-optimistic sb-dyna-maze latent-tmaze latent-tmaze-sr latent-tolman-honzik
-      ablation-latent-planning
+      ablation-latent-planning momennejad-2017
     deps:
     - results/code/record.txt
     - results/paper-blocking/cumulative.csv
@@ -33,6 +33,8 @@ stages:
     - results/latent-tolman-honzik/metrics.json
     - results/ablation-latent-planning/cumulative.csv
     - results/ablation-latent-planning/metrics.json
+    - results/momennejad-2017/cumulative.csv
+    - results/momennejad-2017/metrics.json
     - results/params/paper-blocking.yaml
     - results/params/paper-shortcut.yaml
     - results/params/sb-blocking.yaml
@@ -45,4 +47,5 @@ stages:
     - results/params/latent-tmaze-sr.yaml
     - results/params/latent-tolman-honzik.yaml
     - results/params/ablation-latent-planning.yaml
+    - results/params/momennejad-2017.yaml
     always_changed: true

@@ -92,6 +92,14 @@ TINY = {
             ],
             "agents": {"Dyna-Q": {"agent": "dyna-q", "planning_steps": 2, "replay": 5}},
         },
+        "t-momennejad": {  # a recorded graph world (latent.recording.graph_writer)
+            "kind": "momennejad",
+            "learning_trials": 2,
+            "relearning_trials": 2,
+            "runs": 2,
+            "seed": 7,
+            "agents": {"Q-learning": {"agent": "q-learning"}},
+        },
         "t-sweep": {
             "kind": "sweep",
             "maze": "blocking",
@@ -213,7 +221,7 @@ def test_every_stage_imports_and_opens_only_declared_files(tmp_path: Path):
             assert {"pipeline/kinds/_curves.py", "latent/world/maps/blocking.txt"} <= {
                 f for f in files if f not in outs and not _declared(f, fewer)
             }
-    assert ran == 4 + 6  # code, validate, record, report; the chain of each of the six kinds' experiment
+    assert ran == 4 + 7  # code, validate, record, report; the chain of each of the seven kinds' experiment
     assert not undeclared, f"stages use files their deps do not list: {str(undeclared)[:2000]}"
 
 

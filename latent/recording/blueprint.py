@@ -29,6 +29,8 @@ Bottom area, the curves (each plot's x range is fixed from step 0 to its longest
 - "cumulative reward: mean of runs, 95% band": one plot per agent when grouped, else one plot for
   up to `MAX_CURVES_PER_PLOT` traces, each trace's mean and its band (3 series a trace);
 - tabs below it: "steps per episode" and "this run: cumulative reward", run 0 only, same split;
+- when no trace carries the mean of runs (a single run, ``latent record --runs 1``), there is no
+  mean plot: "this run: cumulative reward" takes its place and "steps per episode" is below it;
 - the event log on the right.
 
 The side panels (blueprint tree, selection) start collapsed and the time panel as its compact
@@ -62,6 +64,7 @@ class Shown:
     outcome: str | None = None  # "run 2: did not adapt": which run this is and what came of it
     extra: tuple[Shown, ...] = ()  # the curve's other chosen runs (labels <curve>/runs/<r>)
     intended: bool = False  # the trace logs model/intended (a slippery world)
+    band: bool = True  # the trace logs curves/mean_cumulative (the mean of runs; not for a single run)
 
     @property
     def prefix(self) -> str:
@@ -279,7 +282,10 @@ def build_layout(
             contents=["/events", *(f"/{x.prefix}/events" for c in shown for x in (c, *c.extra))],
         ),
     )
-    curves = Split(True, (Split(False, (mean, TabSet((lengths, this_run))), (1, 1)), log), (3, 1))
+    if any(c.band for c in shown):
+        curves = Split(True, (Split(False, (mean, TabSet((lengths, this_run))), (1, 1)), log), (3, 1))
+    else:  # a single run (no mean of runs to show): its own cumulative reward takes the mean's place
+        curves = Split(True, (Split(False, (this_run, lengths), (1, 1)), log), (3, 1))
 
     selection = None
     if switch_step is not None and n_steps is not None and n_steps > switch_step:
@@ -329,7 +335,12 @@ def shown_traces(checked: Sequence[CheckedTrace]) -> list[Shown]:
     extra: dict[str, list[Shown]] = {}
     for c in checked:
         s = Shown(
-            c.trace.label, c.trace.agent, len(c.states), c.trace.outcome, intended=c.trace.intended_next is not None
+            c.trace.label,
+            c.trace.agent,
+            len(c.states),
+            c.trace.outcome,
+            intended=c.trace.intended_next is not None,
+            band=c.trace.mean_cumulative is not None,
         )
         curve = split_run_label(c.trace.label)[0]
         if curve in firsts:

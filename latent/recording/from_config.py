@@ -106,6 +106,7 @@ def trace_for(
         model_decay=getattr(config.params, "model_decay", 1.0),  # Python agents have neither
         sr_fields=None if run.extras is None else run.extras.get("sr_field"),
         sr_weights=None if run.extras is None else run.extras.get("sr_w"),
+        world=config.maze,
     )
 
 
@@ -120,6 +121,23 @@ def record(
     """Write ``traces`` of runs on the maze ``maze_name`` (a built-in name or a map file) to ``path``
     (``blueprint``: a layout replacing the default one)."""
     maze = world_of(maze_name).maze
+    if world_of(maze_name).is_graph:  # latent.recording.graph_writer: every trace's own graph
+        from latent.recording.graph_writer import write_graph_recording
+
+        names = dict.fromkeys([maze_name, *(tr.world for tr in traces if tr.world is not None)])
+        graphs = {name: world_of(name).maze for name in names}
+        if not all(world_of(name).is_graph for name in names):
+            raise LatentError(f"{maze_name}: a recording holds runs on graphs or on one maze, not both")
+        write_graph_recording(
+            path,
+            graphs=graphs,
+            world=maze_name,
+            switch_step=switch_step,
+            traces=traces,
+            spawn=spawn,
+            blueprint=blueprint,
+        )
+        return
     write_recording(
         path,
         maze_name=maze.name,

@@ -75,6 +75,9 @@ class AgentTrace:
     # SR agents (latent.recording.sr_views): per Q snapshot, the SR row of the agent's cell and w, (n, S).
     sr_fields: np.ndarray | None = None
     sr_weights: np.ndarray | None = None
+    # Graph worlds (latent.recording.graph_writer): the graph this run ran on (a built-in name or a
+    # .graph file); None: the recording's own world. A file may hold runs on several graphs.
+    world: str | None = None
 
 
 def entity_prefix(label: str) -> str:

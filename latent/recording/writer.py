@@ -134,6 +134,7 @@ from latent.common.constants import (
 )
 from latent.recording.blueprint import Shown, group_traces
 from latent.recording.blueprint import blueprint as default_blueprint
+from latent.recording.curves import log_curves, rgba
 from latent.recording.derive import (
     TAU_CELL_BUDGET,
     dedupe_rows,
@@ -192,14 +193,6 @@ def _static(rec, path: str, archetype) -> None:  # noqa: ANN001
 
 def _send(rec, path: str, indexes: list, columns) -> None:  # noqa: ANN001
     rec.send_columns(path, indexes=indexes, columns=columns, strict=True)
-
-
-def _rgba(rgb: tuple[int, int, int], alpha: int = 255) -> list[int]:
-    return [int(rgb[0]), int(rgb[1]), int(rgb[2]), int(alpha)]
-
-
-def _tint(rgb: tuple[int, int, int], towards_white: float) -> tuple[int, int, int]:
-    return tuple(int(v + (255 - v) * towards_white) for v in rgb)  # type: ignore[return-value]
 
 
 def _buffers(images: np.ndarray) -> np.ndarray:
@@ -261,10 +254,10 @@ def _log_trace(rec, c: CheckedTrace, k: int, *, rows: int, cols: int, goal: int,
         steps = np.arange(0, T + 1, dtype=np.int64)
         where = centres[np.concatenate([c.states[:1], c.next_states])]
         for what, radius, alpha, order in (("position", 0.3, 255, 40.0), ("trail", 0.12, 140, 35.0))[: 1 + tr.detail]:
-            style = rr.Points2D.from_fields(radii=radius, colors=[_rgba(colour, alpha)], draw_order=order)
+            style = rr.Points2D.from_fields(radii=radius, colors=[rgba(colour, alpha)], draw_order=order)
             if what == "position" and tr.outcome:
                 style = rr.Points2D.from_fields(
-                    radii=radius, colors=[_rgba(colour, alpha)], draw_order=order, labels=[tr.outcome], show_labels=True
+                    radii=radius, colors=[rgba(colour, alpha)], draw_order=order, labels=[tr.outcome], show_labels=True
                 )
             _static(rec, f"{p}/{what}", style)
             _send(rec, f"{p}/{what}", idx(steps), rr.Points2D.columns(positions=where))
@@ -281,7 +274,7 @@ def _log_trace(rec, c: CheckedTrace, k: int, *, rows: int, cols: int, goal: int,
             _static(
                 rec,
                 f"{p}/curves/cumulative_reward",
-                rr.SeriesLines(colors=[_rgba(colour)], widths=[1.0], names=[f"{name}: this run"]),
+                rr.SeriesLines(colors=[rgba(colour)], widths=[1.0], names=[f"{name}: this run"]),
             )
             _send(
                 rec,
@@ -358,30 +351,7 @@ def _log_trace(rec, c: CheckedTrace, k: int, *, rows: int, cols: int, goal: int,
     # --- curves
     if not T:
         return
-    steps1 = np.arange(1, T + 1, dtype=np.int64)
-    curves = f"{p}/curves"
-    run_style = rr.SeriesLines(colors=[_rgba(colour)], widths=[2.0], names=[f"{name}: this run"])
-    _static(rec, f"{curves}/cumulative_reward", run_style)
-    _send(rec, f"{curves}/cumulative_reward", idx(steps1), rr.Scalars.columns(scalars=np.cumsum(c.rewards)))
-    if tr.mean_cumulative is not None:
-        mean = np.asarray(tr.mean_cumulative, dtype=np.float64)[:T]
-        style = rr.SeriesLines(colors=[_rgba(_tint(colour, 0.35))], widths=[1.5], names=[f"{name}: mean of runs"])
-        _static(rec, f"{curves}/mean_cumulative", style)
-        _send(rec, f"{curves}/mean_cumulative", idx(steps1), rr.Scalars.columns(scalars=mean))
-    if tr.ci_low is not None and tr.ci_high is not None:
-        band = np.stack([np.asarray(tr.ci_low, dtype=np.float64)[:T], np.asarray(tr.ci_high, dtype=np.float64)[:T]], 1)
-        light = _rgba(_tint(colour, 0.6))
-        style = rr.SeriesLines(
-            colors=[light, light], widths=[0.75, 0.75], names=[f"{name}: 95% band", f"{name}: 95% band"]
-        )
-        _static(rec, f"{curves}/ci", style)
-        _send(rec, f"{curves}/ci", idx(steps1), rr.Scalars.columns(scalars=band))
-    ends = episode_ends(c.episodes, c.next_states, goal)
-    if len(ends):
-        lengths = np.diff(np.concatenate([[-1], ends])).astype(np.float64)
-        style = rr.SeriesLines(colors=[_rgba(colour)], widths=[1.5], names=[f"{name}: steps per episode"])
-        _static(rec, f"{curves}/episode_length", style)
-        _send(rec, f"{curves}/episode_length", idx(ends + 1), rr.Scalars.columns(scalars=lengths))
+    log_curves(rec, p, tr, c.rewards, episode_ends(c.episodes, c.next_states, goal), colour, idx)
 
     # --- text events
     ev_steps, ev_text, ev_level = _episode_events(c, name, goal)

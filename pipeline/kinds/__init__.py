@@ -42,6 +42,9 @@ Optional:
     True when the figure marks the verdicts of the experiment's claim (the sweep's hatched cells):
     the plot stage then calls ``plot(..., claim=<the Claim or None>)`` and dvc.yaml lists
     claims.yaml among the kind's plot deps. Default False (the figure shows numbers only).
+``recorded_curves(exp) -> tuple of curve labels``
+    The curves the recording shows (default: every curve); each needs its band in the
+    ``cumulative`` table.
 ``story_runs(exp, runs) -> {curve label: [(run, outcome text)]}``
     The runs of each curve the recording shows (``runs`` as for ``aggregate``), chosen by a per-run
     outcome (:mod:`latent.analysis.outcomes`); the text names the run and the outcome (``"run 17:

@@ -40,15 +40,17 @@ from __future__ import annotations
 
 import numpy as np
 
+from latent.analysis.measures import cumulative
 from latent.common.errors import ConfigError, LatentError
 from latent.run.config import RunConfig
 from latent.world.transitions import world_of
 from pipeline.claims import Targets, claim_lines, fmt
 from pipeline.experiments import Curve, Experiment, check_keys
 from pipeline.figures import figure, save
+from pipeline.kinds._curves import cumulative_band
 
-TABLES = ("curves",)
-RECORDED = False
+TABLES = ("curves", "cumulative")
+RECORDED = True  # run 0 of every agent in each condition (recorded_curves), drawn as a graph
 
 CONDITIONS = ("reward", "transition", "control")
 LEARNING = "learning"
@@ -173,6 +175,12 @@ def preference(q_final: np.ndarray, first: int, second: int) -> np.ndarray:
     return q_final[:, first].max(axis=1) - q_final[:, second].max(axis=1)
 
 
+def recorded_curves(exp) -> tuple[str, ...]:
+    """The curves the recording shows: each agent in each condition (the learning curve is the
+    first phase of every condition's run, step for step, so it is not recorded again)."""
+    return tuple(c.label for c in exp.curves if c.group != LEARNING)
+
+
 def aggregate(exp, runs, est):
     import pandas as pd
 
@@ -218,7 +226,8 @@ def aggregate(exp, runs, est):
         "definitions": DEFINITIONS,
         "agents": agents,
     }
-    return {"curves": pd.DataFrame(rows)}, metrics
+    bands = [cumulative_band(label, cumulative(runs[label]), est) for label in recorded_curves(exp)]
+    return {"curves": pd.DataFrame(rows), "cumulative": pd.concat(bands, ignore_index=True)}, metrics
 
 
 def plot(exp, curves, metrics, out_png, out_svg) -> None:
