@@ -3,6 +3,8 @@ compare it with the run it was made from, and with a layout worked out by hand."
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 from conftest import run_cli
@@ -11,7 +13,8 @@ from test_record import Recording
 from latent.recording.blueprint import build_layout, shown_traces
 from latent.recording.from_config import record_single, trace_for
 from latent.recording.graph_layout import MARGIN, SPACING, colours, depths, edges, positions
-from latent.recording.trace import check_trace, entity_prefix
+from latent.recording.graph_writer import graph_blueprint, graph_pages
+from latent.recording.trace import check_trace, entity_prefix, run_label
 from latent.run.simulate import RunConfig
 from latent.world.graphs import load_graph, parse_graph
 
@@ -93,15 +96,40 @@ def test_single_run_blueprints_have_no_empty_mean_panel(written):
     assert "mean cumulative reward" not in names and "cumulative reward, this run" in names
 
 
+def test_pages_are_one_tab_per_condition_and_keep_every_chosen_run(written):
+    _, trace, _ = written
+    labelled = [dataclasses.replace(trace, label=label) for label in ("A/reward", "B/reward", "A/control")]
+    pages = graph_pages([check_trace(t, 6) for t in labelled])
+    assert {k: [s.label for s in v] for k, v in pages.items()} == {
+        "reward": ["A/reward", "B/reward"],
+        "control": ["A/control"],
+    }
+    runs = [dataclasses.replace(trace, label=run_label("q", r)) for r in (1, 2)]
+    assert [s.label for s in graph_pages([check_trace(t, 6) for t in runs])[""]] == ["q/runs/1", "q/runs/2"]
+    assert graph_blueprint(
+        [check_trace(t, 6) for t in runs], {"momennejad-transition": load_graph("momennejad-transition")}, SWITCH
+    )
+
+
 def _panes(node):
     return [node] if not hasattr(node, "parts") else [p for part in node.parts for p in _panes(part)]
 
 
-def test_recording_a_stochastic_graph_with_a_kernel_agent_is_one_line(tmp_path):
-    graph = tmp_path / "coin.graph"
-    graph.write_text("state a\nstate b terminal\nstate c terminal\nedge a flip b 0.5\nedge a flip c 0.5\nstart a\n")
+COIN = "state a\nstate b terminal\nstate c terminal\nedge a flip b 0.5\nedge a flip c 0.5\nstart a\n"
+
+
+@pytest.mark.parametrize(
+    "graph, extra, message",
+    [
+        ("coin.graph", (), "stochastic"),  # the kernel refuses an action of several outcomes
+        ("momennejad-reward", ("--runs", "2", "--all-runs"), "--all-runs: momennejad-reward is a graph world"),
+    ],
+)
+def test_bad_graph_recordings_are_one_line_and_exit_2(tmp_path, graph, extra, message):
+    (tmp_path / "coin.graph").write_text(COIN)
+    target = str(tmp_path / graph) if graph.endswith(".graph") else graph
     out = tmp_path / "x.rrd"
-    proc = run_cli("record", str(graph), "--agent", "q-learning", "--steps", "10", "-o", str(out))
+    proc = run_cli("record", target, "--agent", "q-learning", "--steps", "10", *extra, "-o", str(out))
     assert proc.returncode == 2 and "Traceback" not in proc.stderr
-    assert len(proc.stderr.strip().splitlines()) == 1 and "stochastic" in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1 and message in proc.stderr, proc.stderr
     assert not out.exists()

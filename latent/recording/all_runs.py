@@ -160,6 +160,10 @@ def record_all_runs(
     from latent.recording.from_config import record
     from latent.run.simulate import world_of
 
+    if world_of(config.maze).is_graph:  # its panels are maze images (all_runs_blueprint)
+        from latent.common.errors import ConfigError
+
+        raise ConfigError(f"--all-runs: {config.maze} is a graph world; record its runs with --run or --where")
     path = _folder_for(output)
     result, _ = cached_simulate(config)
     fit = within_budget(chosen, result.lengths)

@@ -9,6 +9,20 @@ from __future__ import annotations
 
 import numpy as np
 
+# the traces' colours, in order (matplotlib's tab10)
+PALETTE = (
+    (31, 119, 180),
+    (255, 127, 14),
+    (44, 160, 44),
+    (214, 39, 40),
+    (148, 103, 189),
+    (140, 86, 75),
+    (227, 119, 194),
+    (127, 127, 127),
+    (188, 189, 34),
+    (23, 190, 207),
+)
+
 
 def rgba(rgb: tuple[int, int, int], alpha: int = 255) -> list[int]:
     return [int(rgb[0]), int(rgb[1]), int(rgb[2]), int(alpha)]

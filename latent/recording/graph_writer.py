@@ -57,13 +57,12 @@ from pathlib import Path
 import numpy as np
 
 from latent.recording.blueprint import group_traces, shown_traces
-from latent.recording.curves import log_curves, rgba
+from latent.recording.curves import PALETTE, log_curves, rgba
 from latent.recording.derive import dedupe_rows, max4
 from latent.recording.graph_layout import NODE_RADIUS, arrows, bounds, colours, edges, positions
-from latent.recording.trace import CheckedTrace, RecordError, check_trace, entity_prefix, flush
+from latent.recording.trace import CheckedTrace, RecordError, check_trace, entity_prefix, flush, split_run_label
 from latent.world.graphs import Graph
 
-_PALETTE = ((214, 39, 40), (255, 127, 14), (148, 103, 189), (227, 119, 194), (23, 190, 207), (140, 86, 75))
 _START, _TERMINAL, _PLAIN = (30, 144, 255, 255), (255, 200, 0, 255), (150, 150, 150, 255)
 MAX_PANELS_PER_ROW = 4
 MAX_LEGEND_TRACES = 3  # a plot of more traces hides its legend (it would cover the plot)
@@ -173,7 +172,7 @@ def _log_trace(rec, c: CheckedTrace, k: int, graph: Graph, switch_step: int | No
 
     p, tr, T = c.prefix, c.trace, len(c.states)
     pos = positions(graph)
-    colour = _PALETTE[k % len(_PALETTE)]
+    colour = PALETTE[k % len(PALETTE)]
     ep_at = np.concatenate([[c.episodes[0] if T else 0], c.episodes]).astype(np.int64)
 
     def idx(steps: np.ndarray) -> list:
@@ -258,6 +257,19 @@ def _log_trace(rec, c: CheckedTrace, k: int, graph: Graph, switch_step: int | No
         )
 
 
+def graph_pages(checked: Sequence[CheckedTrace]) -> dict[str, list]:
+    """``{tab: [Shown]}``: the panels of each tab of :func:`graph_blueprint`, in order. One tab
+    ``""`` unless every label is ``<agent>/<group>``: then a tab per group, its agents in order;
+    a curve's other chosen runs (labels ``<curve>/runs/<r>``) follow it."""
+    grouped = group_traces(shown_traces(checked))
+    tabs: dict[str, list] = {}
+    for _, members in grouped:
+        for s in members:
+            group = split_run_label(s.label)[0].split("/", 1)[1] if grouped[0][0] is not None else ""
+            tabs.setdefault(group, []).extend((s, *s.extra))
+    return tabs
+
+
 def graph_blueprint(checked: Sequence[CheckedTrace], graphs: Mapping[str, Graph], switch_step: int | None):  # noqa: ANN201
     """The default layout: one 2D panel per trace (its graph's edges and nodes, its values, its
     position and move), in rows of up to :data:`MAX_PANELS_PER_ROW`; below them the curves (the
@@ -268,25 +280,18 @@ def graph_blueprint(checked: Sequence[CheckedTrace], graphs: Mapping[str, Graph]
     import rerun.blueprint as rrb
     from rerun.encodings import AbsoluteTimeRange
 
-    shown = shown_traces(checked)
     by_label = {c.trace.label: c for c in checked}
-    grouped = group_traces(shown)
-    tabs: dict[str, list] = {}
-    if grouped and grouped[0][0] is not None:
-        for _, members in grouped:
-            for s in members:
-                tabs.setdefault(s.label.split("/", 1)[1], []).append(s)
-    else:
-        tabs[""] = list(shown)
+    tabs = graph_pages(checked)
     n_steps = max((len(c.states) for c in checked), default=0)
 
     def panel(s):  # noqa: ANN001, ANN202
         c = by_label[s.label]
+        curve, run = split_run_label(s.label)
         g = graphs[c.trace.world]
         x, y = bounds(positions(g))
         base, p = "/" + graph_entity(c.trace.world), "/" + s.prefix
         return rrb.Spatial2DView(
-            name=s.label.replace("/", " / "),
+            name=curve.replace("/", " / ") + ("" if run is None else f", run {run}"),
             origin="/",
             contents=[
                 f"{base}/edges",
@@ -391,4 +396,11 @@ def write_graph_recording(
         rec.disconnect()
 
 
-__all__ = ["entity_prefix", "episode_ends_graph", "graph_blueprint", "graph_entity", "write_graph_recording"]
+__all__ = [
+    "entity_prefix",
+    "episode_ends_graph",
+    "graph_blueprint",
+    "graph_pages",
+    "graph_entity",
+    "write_graph_recording",
+]

@@ -134,7 +134,7 @@ from latent.common.constants import (
 )
 from latent.recording.blueprint import Shown, group_traces
 from latent.recording.blueprint import blueprint as default_blueprint
-from latent.recording.curves import log_curves, rgba
+from latent.recording.curves import PALETTE, log_curves, rgba
 from latent.recording.derive import (
     TAU_CELL_BUDGET,
     dedupe_rows,
@@ -168,18 +168,7 @@ MAZE_CLASSES: tuple[tuple[int, str, tuple[int, int, int, int]], ...] = tuple(
 _ACTION_DIRS = np.array([[dc, dr] for dr, dc in ACTION_DELTAS], dtype=np.float32)
 _ARROW_LENGTH = 0.42
 
-_PALETTE = (
-    (31, 119, 180),
-    (255, 127, 14),
-    (44, 160, 44),
-    (214, 39, 40),
-    (148, 103, 189),
-    (140, 86, 75),
-    (227, 119, 194),
-    (127, 127, 127),
-    (188, 189, 34),
-    (23, 190, 207),
-)
+_PALETTE = PALETTE
 _KNOWN_COLOURS = ((0, 0, 0, 0), (253, 231, 37, 110), (94, 201, 98, 130), (33, 145, 140, 150), (59, 82, 139, 170))
 
 
