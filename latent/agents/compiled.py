@@ -1,7 +1,13 @@
 """Compiled pieces every tabular agent shares: the greatest action value and epsilon-greedy acting
-with ties among maximal actions broken uniformly at random (one draw from the acting stream)."""
+with ties among maximal actions broken uniformly at random (one draw from the acting stream), and a
+cache-line prefetch (:func:`prefetch`)."""
 
 from __future__ import annotations
+
+from llvmlite import ir
+from numba import types
+from numba.core import cgutils
+from numba.extending import intrinsic
 
 from latent.common.jit import njit
 
@@ -41,3 +47,29 @@ def epsilon_greedy(q, s, epsilon, rng):
                 return b
             pick -= 1
     return 3
+
+
+@intrinsic
+def prefetch(typingctx, arr, i, j):
+    """Ask the CPU to bring the cache line of ``arr[i, j]`` (``j`` unused for a 1-d array) into its
+    caches: LLVM's ``llvm.prefetch`` (read, keep in all levels, data). No load, no result, no bounds
+    check (a prefetch of any address is harmless), so it changes nothing but timing. Issued for several
+    addresses ahead of their use, the misses are in flight together instead of one after another."""
+    sig = types.void(arr, i, j)
+
+    def codegen(context, builder, signature, args):
+        aryty = signature.args[0]
+        ary = context.make_array(aryty)(context, builder, args[0])
+        index = [context.cast(builder, args[1], signature.args[1], types.intp)]
+        if aryty.ndim == 2:
+            index.append(context.cast(builder, args[2], signature.args[2], types.intp))
+        ptr = cgutils.get_item_pointer(context, builder, aryty, ary, index, wraparound=False)
+        i8p = ir.IntType(8).as_pointer()
+        i32 = ir.IntType(32)
+        fn = cgutils.get_or_insert_function(
+            builder.module, ir.FunctionType(ir.VoidType(), [i8p, i32, i32, i32]), "llvm.prefetch.p0i8"
+        )
+        builder.call(fn, [builder.bitcast(ptr, i8p), i32(0), i32(3), i32(1)])
+        return context.get_dummy_value()
+
+    return sig, codegen

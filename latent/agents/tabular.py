@@ -30,7 +30,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from latent.agents.compiled import epsilon_greedy, max4
+from latent.agents.compiled import epsilon_greedy, max4, prefetch
 from latent.agents.models import (
     N_OBSERVED,
     N_VISITED,
@@ -63,8 +63,17 @@ class Params(NamedTuple):
     model_decay: float
 
 
+# One observed pair's planning entry, in first-seen order (see :func:`plan`): the pair, its
+# last-seen next cell (-1 when that cell is terminal) and reward. 16 bytes: one cache line read.
+RECORD = np.dtype([("pair", np.int32), ("next", np.int32), ("reward", np.float64)], align=True)
+PLAN_BATCH = 16  # planning draws taken ahead at most
+
+
 class State(NamedTuple):
     model: Model
+    record: np.ndarray  # (S * 4,) RECORD, entry i for the model's observed[i]; (1,) when unused
+    record_of: np.ndarray  # (S * 4,) int32: the entry of each observed pair; (1,) when unused
+    ahead: np.ndarray  # (PLAN_BATCH,) int64: the entries drawn ahead, in draw order
 
 
 def compiled_params(agent: str, p) -> Params:
@@ -84,7 +93,18 @@ def compiled_params(agent: str, p) -> Params:
 
 
 def allocate(n_states: int, params: Params) -> State:
-    return State(model=allocate_model(n_states if params.model_based else 1, params.model_kind))
+    n_records = n_states * 4 if uses_record(params) else 1
+    return State(
+        model=allocate_model(n_states if params.model_based else 1, params.model_kind),
+        record=np.zeros(n_records, dtype=RECORD),
+        record_of=np.zeros(n_records, dtype=np.int32),
+        ahead=np.zeros(PLAN_BATCH, dtype=np.int64),
+    )
+
+
+def uses_record(params: Params) -> bool:
+    """The packed planning entries serve Dyna-Q and Dyna-Q+ with the ``last`` model drawing pairs."""
+    return params.model_based and params.model_kind == LAST and not params.sample_states
 
 
 def model_arrays(state: State, params: Params, n_states: int):
@@ -113,7 +133,19 @@ def _learn(params, state, q, s, a, r, s2, terminal, t, rng, segment):
     if not params.model_based:
         return 1
     m = state.model
+    n_before = m.counts[N_OBSERVED]
     observe(m, s, a, r, s2, terminal, t, params.plus, params.model_kind, params.model_decay)
+    if params.model_kind == LAST and not params.sample_states:
+        record = state.record
+        for i in range(n_before, m.counts[N_OBSERVED]):  # pairs new to the model (Dyna-Q+: its untried ones)
+            p = m.observed[i]
+            state.record_of[p] = i
+            record[i].pair = p
+            record[i].next = -1 if m.model_terminal[p] else m.model_next[p]
+            record[i].reward = m.model_reward[p]
+        i = state.record_of[s * 4 + a]
+        record[i].next = -1 if terminal else s2
+        record[i].reward = r
     plan(params, state, q, t, rng, params.planning_steps)
     return 1 + params.planning_steps
 
@@ -130,6 +162,9 @@ def plan(params, state, q, t, rng, n):
     model_kind = params.model_kind
     n_observed = m.counts[N_OBSERVED]
     n_visited = m.counts[N_VISITED]
+    if model_kind == LAST and not params.sample_states:
+        plan_records(params, state, q, t, rng, n, n_observed)
+        return
     for _ in range(n):
         if params.sample_states:  # the book's box: a random observed state, then a random tried action
             ps = m.visit_order[int(rng.random() * n_visited)]
@@ -152,3 +187,51 @@ def plan(params, state, q, t, rng, n):
         else:
             ptarget = expected_target(m, q, p, gamma, bonus)
         q[ps, pa] += alpha * (ptarget - q[ps, pa])
+
+
+@njit(nogil=True, cache=True, inline="always")
+def plan_records(params, state, q, t, rng, n, n_observed):
+    """:func:`plan`'s loop for the ``last`` model drawing pairs, from the packed entries, with the
+    same draws and arithmetic in the same order (so bit for bit the same values).
+
+    A planning update reads a random observed pair's entry and two random Q rows; in a large maze
+    (working set beyond the per-core L2) each is a cache miss, and one update's misses depend on
+    each other (entry -> next cell -> its Q row). The draws of ``n`` updates depend only on the
+    planning stream and on the observed pairs, which planning does not change, so up to
+    :data:`PLAN_BATCH` entries are drawn first (one ``rng.random()`` each, in order, as the plain
+    loop draws them), their entries and then their Q rows prefetched, and only then updated one
+    after another: the misses of a batch overlap. An entry's next is -1 at a terminal cell, so its
+    target is ``last_target``'s expression (reward plus bonus, plus gamma max Q(next) otherwise).
+    """
+    gamma = params.gamma
+    alpha = params.alpha
+    m = state.model
+    record = state.record
+    ahead = state.ahead
+    done = 0
+    while done < n:
+        batch = min(PLAN_BATCH, n - done)
+        done += batch
+        for j in range(batch):
+            i = int(rng.random() * n_observed)
+            ahead[j] = i
+            prefetch(record, i, 0)
+        for j in range(batch):
+            e = record[ahead[j]]
+            ps = e.pair >> 2
+            prefetch(q, ps, 0)
+            prefetch(q, ps, 3)  # a 32-byte row may straddle two lines
+            if e.next >= 0:
+                prefetch(q, e.next, 0)
+                prefetch(q, e.next, 3)
+            if params.plus:
+                prefetch(m.last_tried, e.pair, 0)
+        for j in range(batch):
+            e = record[ahead[j]]
+            p = e.pair
+            ps = p >> 2
+            pa = p & 3
+            bonus = params.kappa * np.sqrt(float(t - m.last_tried[p])) if params.plus else 0.0
+            pr = e.reward + bonus
+            ptarget = pr if e.next < 0 else pr + gamma * max4(q, e.next)
+            q[ps, pa] += alpha * (ptarget - q[ps, pa])
