@@ -61,6 +61,7 @@ from latent.agents.compiled import max4
 from latent.common.constants import MAX_OUTCOMES
 from latent.common.constants import MODEL_LAST as LAST
 from latent.common.jit import njit
+from latent.common.memory import zeros
 
 # Indices into the model's int64 ``counts``.
 N_OBSERVED, N_VISITED = 0, 1
@@ -87,16 +88,17 @@ class Model(NamedTuple):
 
 
 def allocate_model(n_states: int, model_kind: int) -> Model:
-    """An empty model over ``n_states`` states; the count arrays are (1, 5) stubs for ``last``."""
+    """An empty model over ``n_states`` states; the count arrays are (1, 5) stubs for ``last``. The
+    per-pair arrays are on huge pages where they are large (:func:`latent.common.memory.zeros`)."""
     n_pairs = n_states * 4
     n_slotted = n_pairs if model_kind != LAST else 1
     return Model(
-        seen=np.zeros(n_pairs, dtype=np.bool_),
-        model_next=np.empty(n_pairs, dtype=np.int32),
-        model_reward=np.zeros(n_pairs, dtype=np.float64),
-        model_terminal=np.zeros(n_pairs, dtype=np.bool_),
-        last_tried=np.zeros(n_pairs, dtype=np.int64),
-        observed=np.empty(n_pairs, dtype=np.int32),
+        seen=zeros(n_pairs, np.bool_),
+        model_next=zeros(n_pairs, np.int32),
+        model_reward=zeros(n_pairs, np.float64),
+        model_terminal=zeros(n_pairs, np.bool_),
+        last_tried=zeros(n_pairs, np.int64),
+        observed=zeros(n_pairs, np.int32),
         visited=np.zeros(n_states, dtype=np.bool_),
         visit_order=np.empty(n_states, dtype=np.int32),
         tried=np.empty((n_states, 4), dtype=np.int8),

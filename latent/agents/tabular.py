@@ -47,6 +47,7 @@ from latent.common.constants import MODEL_CODES
 from latent.common.constants import MODEL_LAST as LAST
 from latent.common.constants import MODEL_SAMPLE as SAMPLE
 from latent.common.jit import njit
+from latent.common.memory import zeros
 from latent.run.loop import act, implements, learn, values
 
 
@@ -96,8 +97,8 @@ def allocate(n_states: int, params: Params) -> State:
     n_records = n_states * 4 if uses_record(params) else 1
     return State(
         model=allocate_model(n_states if params.model_based else 1, params.model_kind),
-        record=np.zeros(n_records, dtype=RECORD),
-        record_of=np.zeros(n_records, dtype=np.int32),
+        record=zeros(n_records, RECORD),
+        record_of=zeros(n_records, np.int32),
         ahead=np.zeros(PLAN_BATCH, dtype=np.int64),
     )
 

@@ -15,6 +15,7 @@ import numpy as np
 
 from latent.agents import mbv, prioritized, successor, tabular
 from latent.agents.registry import FAMILY
+from latent.common.memory import zeros
 from latent.run.config import DEFAULT_MAX_STEPS, RunConfig
 from latent.run.loop import (
     EPISODE,
@@ -101,7 +102,10 @@ def run_with_state(config: RunConfig, world: World, run_index: int, snapshot_eve
     params = family.compiled_params(config.agent, config.params)
     n_states = world.maze.n_states
     state = family.allocate(n_states, params)
-    q = np.full((n_states, 4), float(getattr(config.params, "q_init", 0.0)), dtype=np.float64)
+    q = zeros((n_states, 4), np.float64)  # on huge pages where it is large (latent.common.memory)
+    q_init = float(getattr(config.params, "q_init", 0.0))
+    if q_init != 0.0:
+        q.fill(q_init)
     act_rng, plan_rng, slip_rng = run_streams(config.seed, run_index)
     max_steps = config.steps if config.steps is not None else (config.max_steps or DEFAULT_MAX_STEPS)
     max_episodes = config.episodes or 0
