@@ -76,9 +76,9 @@ def measure_one(factor: int, steps: int, runs: int) -> dict:
         if agent == "dyna-q":
             pairs = np.flatnonzero(simulate_one(config).model_next >= 0)
             entry["model_pairs"] = int(pairs.size)
-            # What a planning update reads at random: observed list, model next/reward/terminal (17 B a
-            # pair), and the Q rows (32 B) of the planned state and its successor.
-            entry["working_set_mb"] = (pairs.size * 17 + np.unique(pairs // 4).size * 32) / 2**20
+            # What a planning update reads at random: the pair's packed 16-byte planning entry
+            # (latent.agents.tabular.RECORD) and the Q rows (32 B) of the planned state and its successor.
+            entry["working_set_mb"] = (pairs.size * 16 + np.unique(pairs // 4).size * 32) / 2**20
         out["agents"][agent] = entry
     out["peak_rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     return out
@@ -119,8 +119,9 @@ def render(rows: list[dict], steps: int, runs: int, command: str) -> str:
         "Updates/s count Q-updates (real and planning) per CPU second of one core; prioritized sweeping does at most",
         "n per step, fewer when its queue runs dry, so its real steps/s are given too. `model pairs`: pairs the",
         "Dyna-Q model holds after one run; `working set`: the bytes a Dyna-Q planning update reads at random",
-        "(17 B of model per pair, 32 B of Q per state: planning draws a pair uniformly). `peak RSS`: the process's peak resident",
-        "memory (the maze, its tables and one run at a time). `load`: parse + validate + tables + BFS.",
+        "(a 16 B planning entry per pair, 32 B of Q per state: planning draws a pair uniformly). `peak RSS`: the process's",
+        "peak resident memory (the maze, its tables and one run at a time; arrays above 256 KiB sit on 2 MiB pages, so",
+        "a touched array takes a multiple of 2 MiB). `load`: parse + validate + tables + BFS.",
         "",
         "| f | cells | free | load s | Q-learning M/s | Dyna-Q M/s | Dyna-Q vs f=1 | Dyna-Q+ M/s | PS M/s | PS steps M/s | model pairs | working set MB | peak RSS MB |",
         "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
@@ -138,21 +139,23 @@ def render(rows: list[dict], steps: int, runs: int, command: str) -> str:
         )
     last = rows[-1]
     ratio = last["agents"]["dyna-q"]["updates_per_s"] / base
-    verdict = "within" if ratio >= 0.7 else "outside"
+    verdict = "within" if ratio >= 0.6 else "outside"
     lines += [
         "",
-        f"Dyna-Q at f = {last['factor']} runs at {ratio:.2f} x its f = {rows[0]['factor']} rate: {verdict} the "
-        f"target of 30% (issue 10).",
+        f"Dyna-Q at f = {last['factor']} runs at {ratio:.2f} x its f = {rows[0]['factor']} rate: {verdict} issue 21's "
+        f"target of 0.6 (issue 10 asked for 0.7).",
         "",
-        "Why (cache, not work): a Dyna-Q step does the same work at every size (one real and n planning",
-        "updates, no loop over cells), but each planning update reads a uniformly drawn pair's model entry and",
-        "two Q rows, about 5 cache lines at random addresses. The rate tracks the working set column: it slips",
-        "by 5-15% once the working set passes the per-core L1 (tens of KiB, f >= 3) and falls steeply as it",
-        "nears and passes the per-core L2 (f >= 16), when each planning update waits on L3. On this shared",
-        "machine other processes share the caches too (the load average above). Packing a pair's model (next",
-        "cell, reward, terminal) into one 16-byte record should cut the random lines per update from about 5",
-        "to 3 (untested); that is ",
-        "the model code issue 9 is rewriting, so it is left to it. Prioritized sweeping's updates/s measure",
+        "Why it slows (cache, not work): a Dyna-Q step does the same work at every size (one real and n planning",
+        "updates, no loop over cells), but each planning update reads a uniformly drawn pair's planning entry and two",
+        "Q rows at random addresses; past the per-core L2 (f >= 16) each is a miss, and one update's misses depend on",
+        "each other (entry, then its next cell's row). What the kernel does about it (latent.agents.tabular.plan_records,",
+        "for the `last` model drawing pairs): one packed 16-byte entry per observed pair (pair, next cell or -1 at a",
+        "terminal, reward) instead of four arrays; the n draws of a step taken first, in the same order, their entries",
+        "and then their Q rows prefetched, so the misses of the n updates are in flight together; Q, the model and",
+        "the entries on 2 MiB pages (latent.common.memory: fewer TLB misses and page faults). Results are bit for bit",
+        "those of the plain loop (tools/fingerprint_runs.py). `python benchmarks/large_maze.py --tree <main copy>",
+        "--tree .` compares two trees interleaved; issue 21's note gives the ablation. On this shared machine other",
+        "processes share the caches too (the load average above). Prioritized sweeping's updates/s measure",
         "its queue, not its cost: on small mazes the queue empties once values settle, on large ones a run of",
         "this length may never reach the goal (no reward, nothing queued); its steps/s are the cost figure.",
     ]

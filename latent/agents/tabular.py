@@ -135,18 +135,26 @@ def _learn(params, state, q, s, a, r, s2, terminal, t, rng, segment):
         return 1
     m = state.model
     n_before = m.counts[N_OBSERVED]
+    pair = s * 4 + a
+    # A known pair whose outcome changes (the model's arrays are in cache: observe writes them next).
+    changed = m.seen[pair] and (
+        m.model_next[pair] != s2 or m.model_terminal[pair] != terminal or m.model_reward[pair] != r
+    )
     observe(m, s, a, r, s2, terminal, t, params.plus, params.model_kind, params.model_decay)
     if params.model_kind == LAST and not params.sample_states:
+        # Keep the planning entries equal to the model: new pairs (Dyna-Q+: with its untried ones)
+        # get the next entries; a changed pair's entry is rewritten (unchanged ones are not touched).
         record = state.record
-        for i in range(n_before, m.counts[N_OBSERVED]):  # pairs new to the model (Dyna-Q+: its untried ones)
+        for i in range(n_before, m.counts[N_OBSERVED]):
             p = m.observed[i]
             state.record_of[p] = i
             record[i].pair = p
             record[i].next = -1 if m.model_terminal[p] else m.model_next[p]
             record[i].reward = m.model_reward[p]
-        i = state.record_of[s * 4 + a]
-        record[i].next = -1 if terminal else s2
-        record[i].reward = r
+        if changed:
+            i = state.record_of[pair]
+            record[i].next = -1 if terminal else s2
+            record[i].reward = r
     plan(params, state, q, t, rng, params.planning_steps)
     return 1 + params.planning_steps
 
