@@ -75,6 +75,7 @@ class State(NamedTuple):
     record: np.ndarray  # (S * 4,) RECORD, entry i for the model's observed[i]; (1,) when unused
     record_of: np.ndarray  # (S * 4,) int32: the entry of each observed pair; (1,) when unused
     ahead: np.ndarray  # (PLAN_BATCH,) int64: the entries drawn ahead, in draw order
+    ahead_u: np.ndarray  # (PLAN_BATCH,) float64: planning draws taken before the real update
 
 
 def compiled_params(agent: str, p) -> Params:
@@ -100,6 +101,7 @@ def allocate(n_states: int, params: Params) -> State:
         record=zeros(n_records, RECORD),
         record_of=zeros(n_records, np.int32),
         ahead=np.zeros(PLAN_BATCH, dtype=np.int64),
+        ahead_u=np.zeros(PLAN_BATCH, dtype=np.float64),
     )
 
 
@@ -129,19 +131,31 @@ def _values(params, state, q):
 def _learn(params, state, q, s, a, r, s2, terminal, t, rng, segment):
     gamma = params.gamma
     alpha = params.alpha
+    m = state.model
+    pair = s * 4 + a
+    entries = params.model_based and params.model_kind == LAST and not params.sample_states
+    early = min(PLAN_BATCH, params.planning_steps) if entries else 0
+    if early > 0:
+        # The first planning draws of this step, taken now (nothing else draws from the planning
+        # stream in between, so the same values in the same order): their entries are fetched while
+        # the real update and the model's run. The entry index needs the number of observed pairs
+        # after observe; the prefetch guesses it (one more when the pair is new), the update uses it.
+        guess = m.counts[N_OBSERVED] + (0 if m.seen[pair] else 1)
+        for j in range(early):
+            u = rng.random()
+            state.ahead_u[j] = u
+            prefetch(state.record, int(u * guess), 0)
     target = r if terminal else r + gamma * max4(q, s2)
     q[s, a] += alpha * (target - q[s, a])
     if not params.model_based:
         return 1
-    m = state.model
     n_before = m.counts[N_OBSERVED]
-    pair = s * 4 + a
     # A known pair whose outcome changes (the model's arrays are in cache: observe writes them next).
     changed = m.seen[pair] and (
         m.model_next[pair] != s2 or m.model_terminal[pair] != terminal or m.model_reward[pair] != r
     )
     observe(m, s, a, r, s2, terminal, t, params.plus, params.model_kind, params.model_decay)
-    if params.model_kind == LAST and not params.sample_states:
+    if entries:
         # Keep the planning entries equal to the model: new pairs (Dyna-Q+: with its untried ones)
         # get the next entries; a changed pair's entry is rewritten (unchanged ones are not touched).
         record = state.record
@@ -155,7 +169,9 @@ def _learn(params, state, q, s, a, r, s2, terminal, t, rng, segment):
             i = state.record_of[pair]
             record[i].next = -1 if terminal else s2
             record[i].reward = r
-    plan(params, state, q, t, rng, params.planning_steps)
+        plan_records(params, state, q, t, rng, params.planning_steps, m.counts[N_OBSERVED], early)
+    else:
+        plan(params, state, q, t, rng, params.planning_steps)
     return 1 + params.planning_steps
 
 
@@ -172,7 +188,7 @@ def plan(params, state, q, t, rng, n):
     n_observed = m.counts[N_OBSERVED]
     n_visited = m.counts[N_VISITED]
     if model_kind == LAST and not params.sample_states:
-        plan_records(params, state, q, t, rng, n, n_observed)
+        plan_records(params, state, q, t, rng, n, n_observed, 0)
         return
     for _ in range(n):
         if params.sample_states:  # the book's box: a random observed state, then a random tried action
@@ -199,7 +215,7 @@ def plan(params, state, q, t, rng, n):
 
 
 @njit(nogil=True, cache=True, inline="always")
-def plan_records(params, state, q, t, rng, n, n_observed):
+def plan_records(params, state, q, t, rng, n, n_observed, drawn):
     """:func:`plan`'s loop for the ``last`` model drawing pairs, from the packed entries, with the
     same draws and arithmetic in the same order (so bit for bit the same values).
 
@@ -211,6 +227,8 @@ def plan_records(params, state, q, t, rng, n, n_observed):
     loop draws them), their entries and then their Q rows prefetched, and only then updated one
     after another: the misses of a batch overlap. An entry's next is -1 at a terminal cell, so its
     target is ``last_target``'s expression (reward plus bonus, plus gamma max Q(next) otherwise).
+    The first ``drawn`` draws (at most one batch) were taken by ``learn`` before its real update and
+    wait in ``state.ahead_u``.
     """
     gamma = params.gamma
     alpha = params.alpha
@@ -222,9 +240,11 @@ def plan_records(params, state, q, t, rng, n, n_observed):
         batch = min(PLAN_BATCH, n - done)
         done += batch
         for j in range(batch):
-            i = int(rng.random() * n_observed)
+            u = state.ahead_u[j] if j < drawn else rng.random()
+            i = int(u * n_observed)
             ahead[j] = i
             prefetch(record, i, 0)
+        drawn = 0
         for j in range(batch):
             e = record[ahead[j]]
             ps = e.pair >> 2
