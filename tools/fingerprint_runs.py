@@ -1,5 +1,5 @@
-"""SHA-256 fingerprints of the Q-learning / Dyna-Q / Dyna-Q+ family's runs, to show that a change of
-the compiled code leaves every result bit for bit as it was.
+"""SHA-256 fingerprints of the Q-learning / Dyna-Q / Dyna-Q+ family's runs (and a few of every other
+compiled family's), to show that a change of the compiled code leaves every result bit for bit as it was.
 
 Each configuration's fingerprint hashes, over all its runs, the per-step states, actions, rewards,
 next states and episodes, the final Q tables (float64 bytes) and the update counts. The
@@ -50,6 +50,16 @@ def configs() -> list[tuple[str, str, dict, dict]]:
                     (maze, agent, {**base, "planning_steps": 7, "model": "sample", "model_decay": 0.9}, protocol)
                 )
     out.append(("dyna-maze", "dyna-q", {**base, "planning_steps": 50}, {"episodes": 30, "until_optimal": 0.2}))
+    # The other families: their Q and model arrays are allocated by the same code (latent.common.memory).
+    blocking = {"steps": 3000, "switch_step": 1000}
+    out.append(("blocking", "prioritized-sweeping", {**base, "planning_steps": 10, "theta": 1e-4}, blocking))
+    out.append(
+        ("dyna-maze@4", "prioritized-sweeping", {**base, "planning_steps": 5, "model": "sample"}, {"steps": 20000})
+    )
+    out.append(("blocking", "sr-td", {**base, "alpha_w": 0.3}, blocking))
+    out.append(("blocking", "sr-dyna", {**base, "alpha_w": 0.3, "planning_steps": 10}, blocking))
+    out.append(("blocking", "sr-mb", {"gamma": 0.9, "epsilon": 0.1, "alpha_w": 0.2}, blocking))
+    out.append(("blocking", "mbv", {"gamma": 0.9, "epsilon": 0.1}, blocking))
     return out
 
 
