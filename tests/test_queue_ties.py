@@ -1,17 +1,13 @@
 """Prioritized sweeping's tie rule (``queue_ties``, issue 24): each rule bit for bit against the
-plain-Python transcription on the book's blocking maze, where alpha 1 makes exact ties common, and
-the heap's selection of the j-th tied pair against a sort."""
+plain-Python transcription on the book's blocking maze, where alpha 1 makes exact ties common (the
+queue itself against a sorted-list oracle: tests/test_sweep_queue.py)."""
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
 from against_reference import kernel_equals_reference
-from hypothesis import given
-from hypothesis import strategies as st
 
 from latent.agents.params import AgentParams
-from latent.agents.prioritized import _select
 from latent.common.errors import ConfigError
 from latent.run.simulate import RunConfig, simulate_one
 from latent.world.transitions import world_of
@@ -61,11 +57,3 @@ def test_default_is_random_and_a_bad_rule_is_one_line():
         AgentParams.from_mapping("prioritized-sweeping", {"queue_ties": "lifo"})
     with pytest.raises(ConfigError, match=r"queue_ties: not a parameter of dyna-q"):
         AgentParams.from_mapping("dyna-q", {"queue_ties": "fifo"})
-
-
-@given(values=st.lists(st.integers(0, 10_000), min_size=1, max_size=40, unique=True), data=st.data())
-def test_select_is_the_jth_smallest(values, data):
-    j = data.draw(st.integers(0, len(values) - 1))
-    work = np.array(values + [-5, -5], dtype=np.int32)  # the scratch array is longer than n
-    assert _select(work, len(values), j) == sorted(values)[j]
-    assert sorted(work[: len(values)].tolist()) == sorted(values)  # a permutation, in place

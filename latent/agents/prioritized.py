@@ -21,15 +21,22 @@ reward's change), so the rule decides results (issue 24). ``queue_ties``:
 - ``index``: the lowest pair index first (the rule of every run before issue 24).
 
 The predecessors of an updated pair are queued in ascending pair index (for ``fifo``, the order in
-which they are counted as queued).
+which they are counted as queued). The queue is :mod:`latent.agents.sweep_queue` (a tournament
+tree over the pairs; it pops what the binary heap of earlier versions popped, rule for rule).
 
 With ``sample`` or ``expected`` models it is Moore & Atkeson's (1993, "Prioritized sweeping:
 reinforcement learning with less data and less time", Machine Learning 13) stochastic version:
 every priority, the real pair's and its predecessors', is ``|expected target - Q|`` over the
 model's distribution; the predecessors of a cell are the pairs with a counted outcome into it; the
 update off the queue is a sample update (``sample``: a new ``plan_rng.random()``, drawn only for a
-pair with more than one outcome) or an expected update (``expected``). The predecessors of a state
-are looked for among its grid neighbours' pairs (``Segment.neighbours``).
+pair with more than one outcome) or an expected update (``expected``).
+
+The predecessors of a state are the pairs of its neighbours (``Segment.neighbours``, the same in
+every segment of a run) whose model leads into it. Rather than scanning those 20 pairs after every
+update, each state keeps the list of its predecessors in ascending pair index (``State.preds``),
+changed when the real step changes the model: with ``last`` a pair leaves the list of the state
+it led to and joins the list of the one it now leads to; a count model's outcomes only accumulate,
+so a pair joins a state's list at its first outcome into it.
 """
 
 from __future__ import annotations
@@ -43,23 +50,20 @@ from latent.agents.models import (
     Model,
     allocate_model,
     expected_target,
-    leads_to,
     model_view,
     observe,
     outcome_target,
     slot_of,
 )
+from latent.agents.sweep_queue import TIES_FIFO, TIES_INDEX, TIES_RANDOM, Queue, allocate_queue, is_empty, pop, push
 from latent.common.constants import MODEL_CODES
 from latent.common.constants import MODEL_LAST as LAST
 from latent.common.constants import MODEL_SAMPLE as SAMPLE
 from latent.common.jit import njit
 from latent.run.loop import implements, learn
 
-HEAP_SIZE, SEQ = 0, 1  # indices into State.counts
-TIES_INDEX, TIES_FIFO, TIES_RANDOM = 0, 1, 2
 TIE_CODES = {"index": TIES_INDEX, "fifo": TIES_FIFO, "random": TIES_RANDOM}
-# The neighbour slots of Segment.neighbours (self, up, down, left, right) in ascending cell index.
-ASCENDING_SLOTS = (1, 3, 0, 4, 2)
+MAX_PREDS = 20  # 4 actions of each of the 5 neighbour slots
 
 
 class Params(NamedTuple):
@@ -75,15 +79,9 @@ class Params(NamedTuple):
 
 class State(NamedTuple):
     model: Model
-    heap: np.ndarray  # (S * 4,) int32: an indexed max-heap over pairs
-    heap_pos: np.ndarray  # (S * 4,) int64: a pair's place in the heap, -1 when not queued
-    heap_pri: np.ndarray  # (S * 4,) float64: the priority at each heap place
-    heap_key: (
-        np.ndarray
-    )  # (S * 4,) int64: the order among equal priorities at each place (the pair; fifo: its push count)
-    tied: np.ndarray  # (S * 4,) int32: scratch, the pairs tied at the top (random)
-    stack: np.ndarray  # (S * 4,) int64: scratch, heap places to visit (random)
-    counts: np.ndarray  # (2,) int64: HEAP_SIZE, SEQ
+    queue: Queue  # over the pairs s * 4 + a (latent.agents.sweep_queue)
+    preds: np.ndarray  # (S, MAX_PREDS) int32: each state's model predecessors, ascending pair index
+    n_preds: np.ndarray  # (S,) int64: how many
 
 
 def compiled_params(agent: str, p) -> Params:
@@ -100,16 +98,11 @@ def compiled_params(agent: str, p) -> Params:
 
 
 def allocate(n_states: int, params: Params) -> State:
-    n_pairs = n_states * 4
     return State(
         model=allocate_model(n_states, params.model_kind),
-        heap=np.empty(n_pairs, dtype=np.int32),
-        heap_pos=np.full(n_pairs, -1, dtype=np.int64),
-        heap_pri=np.zeros(n_pairs, dtype=np.float64),
-        heap_key=np.zeros(n_pairs, dtype=np.int64),
-        tied=np.empty(n_pairs, dtype=np.int32),
-        stack=np.empty(n_pairs, dtype=np.int64),
-        counts=np.zeros(2, dtype=np.int64),
+        queue=allocate_queue(n_states * 4),
+        preds=np.empty((n_states, MAX_PREDS), dtype=np.int32),
+        n_preds=np.zeros(n_states, dtype=np.int64),
     )
 
 
@@ -118,152 +111,38 @@ def model_arrays(state: State, params: Params, n_states: int):
 
 
 @njit(nogil=True, cache=True, inline="always")
-def _sift_up(heap, pos, pri, key, i, pair, priority, k):
-    """Place (pair, priority, k) at heap place ``i`` or above it. Heap order: higher priority first;
-    among equal priorities the lower key. ``pri`` and ``key`` are kept by heap place, beside
-    ``heap``, so a comparison reads no pair-indexed array."""
-    while i > 0:
-        parent = (i - 1) >> 1
-        if not (priority > pri[parent] or (priority == pri[parent] and k < key[parent])):
-            break
-        heap[i] = heap[parent]
-        pri[i] = pri[parent]
-        key[i] = key[parent]
-        pos[heap[i]] = i
-        i = parent
-    heap[i] = pair
-    pri[i] = priority
-    key[i] = k
-    pos[pair] = i
+def _link(state, segment, cell, pair):
+    """List ``pair`` among ``cell``'s predecessors (kept in ascending pair index), if its state is
+    one of the cell's neighbours (where the predecessors are looked for)."""
+    y = pair >> 2
+    for j in range(segment.neighbours.shape[1]):
+        if segment.neighbours[cell, j] == y:
+            preds = state.preds
+            n = state.n_preds[cell]
+            if n == MAX_PREDS:
+                raise ValueError("a state has more than 20 model predecessors")
+            i = n
+            while i > 0 and preds[cell, i - 1] > pair:
+                preds[cell, i] = preds[cell, i - 1]
+                i -= 1
+            preds[cell, i] = pair
+            state.n_preds[cell] = n + 1
+            return
 
 
 @njit(nogil=True, cache=True, inline="always")
-def _sift_down(heap, pos, pri, key, size, i, pair, priority, k):
-    """Place (pair, priority, k) at heap place ``i`` or below it (see :func:`_sift_up`)."""
-    while True:
-        child = 2 * i + 1
-        if child >= size:
-            break
-        other = child + 1
-        if other < size and (pri[other] > pri[child] or (pri[other] == pri[child] and key[other] < key[child])):
-            child = other
-        if not (pri[child] > priority or (pri[child] == priority and key[child] < k)):
-            break
-        heap[i] = heap[child]
-        pri[i] = pri[child]
-        key[i] = key[child]
-        pos[heap[i]] = i
-        i = child
-    heap[i] = pair
-    pri[i] = priority
-    key[i] = k
-    pos[pair] = i
-
-
-@njit(nogil=True, cache=True)
-def _heap_push(heap, pos, pri, key, counts, fifo, size, pair, priority):
-    """Insert into an indexed max-heap, or raise the priority of a pair already queued (a queued
-    pair keeps the higher of its priorities). The key among equal priorities is the pair index, or
-    with ``fifo`` the count of this push."""
-    i = pos[pair]
-    if i >= 0:
-        if priority <= pri[i]:
-            return size
-    else:
-        i = size
-        size += 1
-    if fifo:
-        k = counts[SEQ]
-        counts[SEQ] += 1
-    else:
-        k = np.int64(pair)
-    _sift_up(heap, pos, pri, key, i, pair, priority, k)
-    return size
-
-
-@njit(nogil=True, cache=True)
-def _heap_pop(heap, pos, pri, key, size):
-    """Remove and return the first pair in heap order."""
-    top = heap[0]
-    pos[top] = -1
-    size -= 1
-    if size > 0:
-        _sift_down(heap, pos, pri, key, size, 0, heap[size], pri[size], key[size])
-    return top, size
-
-
-@njit(nogil=True, cache=True)
-def _heap_remove(heap, pos, pri, key, size, pair):
-    """Remove ``pair`` from wherever it sits in the heap; returns the new size."""
-    i = pos[pair]
-    pos[pair] = -1
-    size -= 1
-    if i == size:
-        return size
-    last, priority, k = heap[size], pri[size], key[size]
-    parent = (i - 1) >> 1
-    if i > 0 and (priority > pri[parent] or (priority == pri[parent] and k < key[parent])):
-        _sift_up(heap, pos, pri, key, i, last, priority, k)
-    else:
-        _sift_down(heap, pos, pri, key, size, i, last, priority, k)
-    return size
-
-
-@njit(nogil=True, cache=True)
-def _select(values, n, j):
-    """The ``j``-th smallest (0-based) of the distinct ``values[:n]``, in place (Hoare's selection)."""
-    lo = 0
-    hi = n - 1
-    while lo < hi:
-        pivot = values[(lo + hi) >> 1]
-        i = lo
-        k = hi
-        while i <= k:
-            while values[i] < pivot:
-                i += 1
-            while values[k] > pivot:
-                k -= 1
-            if i <= k:
-                v = values[i]
-                values[i] = values[k]
-                values[k] = v
-                i += 1
-                k -= 1
-        if j <= k:
-            hi = k
-        elif j >= i:
-            lo = i
-        else:
-            break
-    return values[j]
-
-
-@njit(nogil=True, cache=True)
-def _heap_pop_random(heap, pos, pri, key, size, tied, stack, rng):
-    """Remove and return a pair drawn uniformly among those tied at the highest priority: the
-    ``int(u * n)``-th of the n in ascending pair index, ``u = rng.random()`` drawn only if n > 1.
-    The tied pairs are the places of the heap below the root that hold the top priority (a place's
-    priority never exceeds its parent's, so they form a subtree holding the root)."""
-    top_pri = pri[0]
-    n = 0
-    stack[0] = 0
-    depth = 1
-    while depth > 0:
-        depth -= 1
-        i = stack[depth]
-        tied[n] = heap[i]
-        n += 1
-        child = 2 * i + 1
-        if child < size and pri[child] == top_pri:
-            stack[depth] = child
-            depth += 1
-        if child + 1 < size and pri[child + 1] == top_pri:
-            stack[depth] = child + 1
-            depth += 1
-    if n == 1:
-        return _heap_pop(heap, pos, pri, key, size)
-    pair = _select(tied, n, int(rng.random() * n))
-    return pair, _heap_remove(heap, pos, pri, key, size, pair)
+def _unlink(state, cell, pair):
+    """Drop ``pair`` from ``cell``'s predecessors, if listed."""
+    preds = state.preds
+    n = state.n_preds[cell]
+    found = False
+    for i in range(n):
+        if found:
+            preds[cell, i - 1] = preds[cell, i]
+        elif preds[cell, i] == pair:
+            found = True
+    if found:
+        state.n_preds[cell] = n - 1
 
 
 acts_on_q(Params)
@@ -275,30 +154,30 @@ def _learn(params, state, q, s, a, r, s2, terminal, t, rng, segment):
     gamma = params.gamma
     theta = params.theta
     model_kind = params.model_kind
-    observe(m, s, a, r, s2, terminal, t, False, model_kind, params.model_decay)
     pair = s * 4 + a
+    was_seen = m.seen[pair]
+    old_next = m.model_next[pair]
+    old_outcomes = m.n_out[pair] if model_kind != LAST else 0
+    observe(m, s, a, r, s2, terminal, t, False, model_kind, params.model_decay)
+    if model_kind == LAST:  # the predecessor lists follow the model: pair now leads to s2 only
+        if not was_seen or old_next != s2:
+            if was_seen:
+                _unlink(state, old_next, pair)
+            _link(state, segment, s2, pair)
+    elif m.n_out[pair] > old_outcomes:  # a count model's outcomes only accumulate: a first one into s2
+        _link(state, segment, s2, pair)
     if model_kind == LAST:
         target = r if terminal else r + gamma * max4(q, s2)
     else:  # Moore & Atkeson: the priority of the expected update over the model
         target = expected_target(m, q, pair, gamma, 0.0)
-    heap, heap_pos, heap_pri, heap_key, counts = (
-        state.heap,
-        state.heap_pos,
-        state.heap_pri,
-        state.heap_key,
-        state.counts,
-    )
-    fifo = params.queue_ties == TIES_FIFO
-    heap_size = counts[HEAP_SIZE]
+    queue = state.queue
+    ties = params.queue_ties
     priority = abs(target - q[s, a])
     if priority > theta:
-        heap_size = _heap_push(heap, heap_pos, heap_pri, heap_key, counts, fifo, heap_size, pair, priority)
+        push(queue, pair, priority, ties)
     n = 0
-    while n < params.planning_steps and heap_size > 0:
-        if params.queue_ties == TIES_RANDOM:
-            p, heap_size = _heap_pop_random(heap, heap_pos, heap_pri, heap_key, heap_size, state.tied, state.stack, rng)
-        else:
-            p, heap_size = _heap_pop(heap, heap_pos, heap_pri, heap_key, heap_size)
+    while n < params.planning_steps and not is_empty(queue):
+        p = pop(queue, ties, rng)
         ps = p >> 2
         pa = p & 3
         if model_kind == LAST:
@@ -311,23 +190,16 @@ def _learn(params, state, q, s, a, r, s2, terminal, t, rng, segment):
         q[ps, pa] += params.alpha * (ptarget - q[ps, pa])
         n += 1
         value = max4(q, ps)
-        for j in ASCENDING_SLOTS:
-            y = segment.neighbours[ps, j]
-            if y < 0:
-                continue
-            for b in range(4):
-                pred = y * 4 + b
-                if model_kind != LAST:
-                    if leads_to(m, pred, ps):
-                        pp = abs(expected_target(m, q, pred, gamma, 0.0) - q[y, b])
-                        if pp > theta:
-                            heap_size = _heap_push(
-                                heap, heap_pos, heap_pri, heap_key, counts, fifo, heap_size, pred, pp
-                            )
-                elif m.seen[pred] and m.model_next[pred] == ps:
-                    pt = m.model_reward[pred] if m.model_terminal[pred] else m.model_reward[pred] + gamma * value
-                    pp = abs(pt - q[y, b])
-                    if pp > theta:
-                        heap_size = _heap_push(heap, heap_pos, heap_pri, heap_key, counts, fifo, heap_size, pred, pp)
-    counts[HEAP_SIZE] = heap_size
+        preds = state.preds
+        for x in range(state.n_preds[ps]):
+            pred = preds[ps, x]
+            y = pred >> 2
+            b = pred & 3
+            if model_kind == LAST:
+                pt = m.model_reward[pred] if m.model_terminal[pred] else m.model_reward[pred] + gamma * value
+            else:
+                pt = expected_target(m, q, pred, gamma, 0.0)
+            pp = abs(pt - q[y, b])
+            if pp > theta:
+                push(queue, pred, pp, ties)
     return n
