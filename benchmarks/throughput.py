@@ -172,14 +172,21 @@ def queue(runs: int, steps: int) -> None:
     of an update per real step), so updates/s there measures the real steps, not the queue."""
     print(f"\nqueue (issue 21): blocking maze, alpha 0.5, gamma 0.9, k = n = 10, {runs} runs x {steps} steps, 1 core,")
     print("per CPU second, best of 3; slip 0.2 for the count models")
+    print("command: python benchmarks/throughput.py --queue-only")
     print(f"{'agent':22s} {'model':9s} {'ties':7s} {'ns/update':>10s} {'updates/step':>13s} {'vs dyna-q':>10s}")
+    ratios = {}
     for model, slip in (("last", 0.0), ("sample", 0.2), ("expected", 0.2)):
         base, per_step = busy_rate("dyna-q", model, slip, None, runs, steps)
         print(f"{'dyna-q':22s} {model:9s} {'':7s} {base:10.1f} {per_step:13.2f} {1.0:10.2f}")
         for ties in ("random", "fifo", "index"):
             ns, per_step = busy_rate("prioritized-sweeping", model, slip, ties, runs, steps)
+            ratios[model, ties] = ns / base
             print(f"{'prioritized-sweeping':22s} {model:9s} {ties:7s} {ns:10.1f} {per_step:13.2f} {ns / base:10.2f}")
-    print("target (issue 21): prioritized sweeping within 3x dyna-q's ns/update with the same model")
+    print("prioritized sweeping's ns/update over dyna-q's with the same model (target, issue 21: at most 3):")
+    for model in ("last", "sample", "expected"):
+        print(
+            f"  {model:9s} " + "  ".join(f"{ties} {ratios[model, ties]:.2f}x" for ties in ("random", "fifo", "index"))
+        )
 
 
 def models(runs: int, steps: int, slip: float = 0.2) -> None:
