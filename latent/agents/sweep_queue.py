@@ -1,6 +1,6 @@
 """Prioritized sweeping's priority queue over pair indices, compiled: a tournament tree of fan-out
-``FANOUT`` (issue 21: the binary heap it replaces spent most of the agent's time in unpredictable
-branches).
+``FANOUT`` (issue 21: replaying a recorded run's queue operations, the binary heap it replaces took
+104 to 141 ns per pop with its pushes, about half of the agent's cost per update; this tree 56 to 106).
 
 **What it does (the spec; tests/test_sweep_queue.py checks it against a sorted list).** The queue
 holds at most one entry per item ``0 <= i < n`` (a pair ``s * 4 + a``), each with a priority >= 0.
@@ -25,8 +25,8 @@ it (``count``, for the random rule) and the smallest stamp among those (``stamp`
 walks up only while it raises or ties a node (most stop after a level or two); a pop walks down
 from the root to the chosen item (at each level the first child holding the top priority, the
 child whose count covers the j-th tied item, or the child holding the root's stamp), empties it
-and recomputes its ancestors from their ``FANOUT`` children each: ``log_FANOUT(n)`` short,
-branch-light scans instead of a heap's ``log_2(n)`` data-dependent swaps.
+and recomputes its ancestors from their ``FANOUT`` children each: ``log_FANOUT(n)`` short scans
+instead of a heap's ``log_2(n)`` data-dependent swaps.
 """
 
 from __future__ import annotations
