@@ -433,8 +433,10 @@ def _validate(graph: Graph, source: str, start_at) -> None:
 
 
 NEIGHBOUR_SLOTS = (1, 3, 0, 4, 2)
-"""The order prioritized sweeping visits the five slots of ``World.neighbours`` (ascending cell
-index in a grid: up, left, self, right, down; :data:`latent.agents.prioritized.ASCENDING_SLOTS`)."""
+"""The five slots of ``World.neighbours`` in ascending cell index in a grid (up, left, self, right,
+down). Prioritized sweeping keeps each state's predecessors sorted by pair index
+(``latent.agents.prioritized.State.preds``), so this placement decides no order of its; it keeps a
+graph's rows laid out as a grid's."""
 
 
 def graph_neighbours(graph: Graph) -> np.ndarray:
