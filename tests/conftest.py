@@ -16,6 +16,35 @@ from latent.world.mazes import parse_maze
 settings.register_profile("default", deadline=None, max_examples=40, suppress_health_check=[HealthCheck.too_slow])
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "default"))
 
+# The compiled kernel of each agent family, in two processes at once, before pytest-xdist starts its
+# workers (``make test`` runs ``pytest -n 2``): on a fresh clone's cold numba cache each family takes
+# 5-19 s of CPU to compile (about 55 s in all), and without this both workers compiled the same
+# families at the same time, and each CLI or pipeline subprocess that came first compiled its own.
+# A warm cache loads in well under a second. Only the controller of an xdist run does this.
+WARM = """
+import sys
+from latent.run.simulate import RunConfig, warm_up
+for agent in sys.argv[1:]:
+    warm_up(RunConfig(maze="blocking", agent=agent, steps=1))
+"""
+
+
+def pytest_configure(config):
+    if not getattr(config.option, "numprocesses", None) or hasattr(config, "workerinput"):
+        return
+    import subprocess
+    import sys
+
+    from latent.agents.registry import FAMILY  # imports no compiled code
+
+    first: dict[str, str] = {}  # family -> its first agent
+    for agent, family in FAMILY.items():
+        first.setdefault(family, agent)
+    first = list(first.values())
+    procs = [subprocess.Popen([sys.executable, "-c", WARM, *agents]) for agents in (first[0::2], first[1::2])]
+    for proc in procs:
+        proc.wait()
+
 
 @st.composite
 def maze_texts(draw, max_side: int = 7, changing: bool = True) -> str:
@@ -72,3 +101,16 @@ def _isolated_cache(tmp_path_factory, monkeypatch):
 
 def rng(seed: int = 0) -> np.random.Generator:
     return np.random.default_rng(seed)
+
+
+# Under ``pytest -n 2 --dist loadfile`` a file runs on one worker, in collection order: the files that take
+# longest (most of it waiting on a browser, a Jupyter kernel, DVC or subprocesses) go first, so that none is
+# left running alone at the end while the other worker idles. Order within a file is unchanged.
+SLOW_FIRST = ("test_viewer_browser.py", "test_tour.py", "test_dag.py", "test_limits.py", "test_sweep_faults.py")
+
+
+def pytest_collection_modifyitems(config, items):
+    if not hasattr(config, "workerinput"):  # an xdist worker only
+        return
+    rank = {name: i for i, name in enumerate(SLOW_FIRST)}
+    items.sort(key=lambda item: rank.get(item.path.name, len(SLOW_FIRST)))
