@@ -307,3 +307,24 @@ def test_builtin_graphs_and_kind_claim_targets():
     assert "| Q |" in section["m"] and "**Claim**" in section["m"]
     with pytest.raises(ConfigError, match="learning_trials: 3 must be an even integer"):
         momennejad.parse("m", {**raw, "learning_trials": 3}, "params.yaml: experiments.m")
+
+
+def test_cumulative_reward_counts_a_graphs_negative_rewards(tmp_path):
+    """Runs are padded with -1 past their ends; the cumulative curves mask the padding by step, so
+    a graph's reward of -1 is summed (before, it was dropped with the padding). Oracle: the plain
+    sum of each run's own rewards, worked step by step."""
+    from latent.analysis.measures import CurveRuns, cumulative
+
+    path = tmp_path / "cost.graph"
+    path.write_text("state a\nstate b reward -1\nstate c reward 1 terminal\nedge a go b\nedge b go c\nstart a\n")
+    config = RunConfig.build(str(path), "q-learning", {}, {"steps": 7, "runs": 2})
+    result = simulate(config)
+    rewards = result.rewards[0]
+    assert list(rewards[:4]) == [-1, 1, -1, 1]  # a -> b costs 1, b -> c pays 1, again
+    by_hand = np.cumsum(rewards[: result.lengths[0]].astype(float))
+    assert np.array_equal(result.cumulative_reward()[0, : result.lengths[0]], by_hand)
+    assert np.array_equal(cumulative(CurveRuns.of("q", result))[0, : result.lengths[0]], by_hand)
+    padded = result.rewards.copy()
+    padded[0, 5:] = -1  # as if run 0 had ended after 5 steps: its total carries on flat
+    short = result.__class__(**{**vars(result), "rewards": padded, "lengths": np.array([5, 7])})
+    assert list(short.cumulative_reward()[0]) == list(np.cumsum(rewards[:5].astype(float))) + [by_hand[4]] * 2

@@ -74,8 +74,10 @@ class CurveRuns:
 
 
 def cumulative(c: CurveRuns) -> np.ndarray:
-    """(runs, T) cumulative reward; a run that ended early carries its total on flat."""
-    return np.cumsum(np.maximum(c.rewards, 0), axis=1).astype(np.float64)
+    """(runs, T) cumulative reward; a run that ended early carries its total on flat (its padding,
+    -1 past ``lengths``, is masked by step, not by sign: a graph's negative reward counts)."""
+    inside = np.arange(c.rewards.shape[1]) < np.asarray(c.lengths)[:, None]
+    return np.cumsum(np.where(inside, c.rewards, 0), axis=1, dtype=np.float64)
 
 
 def completed_episode_lengths(c: CurveRuns, goal: int, max_episode_steps: int | None) -> np.ndarray:

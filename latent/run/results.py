@@ -73,8 +73,11 @@ class RunResult:
         return int(self.lengths.shape[0])
 
     def cumulative_reward(self) -> np.ndarray:
-        """(runs, T) goals reached in steps 1..t (a finished run's count carries on flat)."""
-        return np.cumsum(np.where(self.rewards < 0, 0, self.rewards), axis=1, dtype=np.float64)
+        """(runs, T) reward summed over steps 1..t (a finished run's total carries on flat: its
+        padding, -1 past ``lengths``, is masked by step, not by sign, so a graph's negative reward
+        counts)."""
+        inside = np.arange(self.rewards.shape[1]) < self.lengths[:, None]
+        return np.cumsum(np.where(inside, self.rewards, 0), axis=1, dtype=np.float64)
 
     def episode_lengths(self) -> np.ndarray:
         """(runs, max episodes) steps of each completed episode; NaN where a run did not finish it."""
