@@ -70,6 +70,29 @@ def test_greedy_walk_hand_worked():
     assert first_true(np.array([[False, True, True], [False, False, False]])).tolist() == [1, 3]
 
 
+def test_compiled_greedy_walk_equals_the_python_walk():
+    """latent.tasks.walk.greedy_moves (the phased runs' walk) against revaluation.greedy_walk on
+    random tables (with exits: rows that stay put) and values drawn from {0, 1, 2} (many ties, so the
+    first-maximum rule is exercised), a NaN now and then."""
+    from latent.tasks.walk import greedy_moves
+
+    rng = np.random.default_rng(20261222)
+    reached = 0
+    for _ in range(400):
+        n = int(rng.integers(2, 12))
+        table = rng.integers(0, n, size=(n, 4)).astype(np.int32)
+        for s in rng.choice(n, size=int(rng.integers(0, 3)), replace=True):
+            table[s] = s
+        q = rng.integers(0, 3, size=(n, 4)).astype(np.float64)
+        if rng.random() < 0.1:
+            q[rng.integers(n), rng.integers(4)] = np.nan
+        start, target = (int(x) for x in rng.integers(0, n, size=2))
+        want = greedy_walk(q, table, start, target)
+        assert greedy_moves(q, table, start, target) == want, (table, q, start, target)
+        reached += want >= 0
+    assert 40 < reached < 360  # both outcomes well represented
+
+
 def _value_iteration(table, reward, terminal, gamma, observed):
     """Q* of a deterministic table, restricted to the observed pairs' fixed point: an observed
     pair backs up from the max over the observed pairs of its successor (what Dyna-Q's model knows)."""

@@ -19,7 +19,11 @@ memory to replay (Q-learning, SR-TD) refuses a replay count above 0 (:data:`late
 
 What a run returns (:class:`TaskRuns`, arrays over runs): per test phase the values before its first
 trial, the length and end of each of its trials, and the values after each trial reduced to
-whether the greedy walk reaches the test's location (:mod:`latent.analysis.revaluation`).
+whether the greedy walk reaches the test's location (:mod:`latent.analysis.revaluation`;
+its compiled transcription :mod:`latent.tasks.walk`).
+
+Speed: ``advance`` and ``finish`` are called through :class:`_Direct` (numba's argument typing once
+per run and segment, not once per trial); the numbers are the same machine code's.
 """
 
 from __future__ import annotations
@@ -29,12 +33,35 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from latent.agents.registry import FAMILY
-from latent.analysis.revaluation import greedy_walk
 from latent.common.errors import ConfigError
 from latent.run.compiled import FAMILIES, _trace
 from latent.run.loop import EPISODE, IN_EPISODE, N_COUNTERS, POSITION, UPDATES, Protocol, T, advance, finish
 from latent.run.streams import run_streams
 from latent.tasks.phases import MAX_REPEATS, REPLAYING, Task, magnitudes, n_states, segment, test_table
+from latent.tasks.walk import greedy_moves as greedy_walk
+
+
+class _Direct:
+    """Calls of one compiled function (a numba dispatcher) that skip numba's typing of the arguments
+    on every call: the arguments' types are taken once per ``key`` (the caller's promise that calls
+    under one key pass arguments of the same types) and the machine code compiled for them is then
+    called directly (the overload's ``entry_point``, what the dispatcher itself would call).
+    The same machine code as a dispatcher call, so the same numbers; typing a NamedTuple of arrays
+    costs tens of microseconds a call, over ~77,000 calls a run of menezes-tolman-honzik (note-pipecold)."""
+
+    def __init__(self, dispatcher):
+        self.dispatcher = dispatcher
+        self.entries: dict = {}
+
+    def __call__(self, key, *args):
+        entry = self.entries.get(key)
+        if entry is not None:
+            return entry(*args)
+        out = self.dispatcher(*args)  # compiles or loads the overload, and runs this call
+        sig = tuple(self.dispatcher.typeof_pyval(a) for a in args)
+        cres = self.dispatcher.overloads.get(sig)
+        self.entries[key] = self.dispatcher if cres is None else cres.entry_point
+        return out
 
 
 def _replay_routines() -> dict:
@@ -100,6 +127,7 @@ def run_task(task: Task, agent: str, params, runs: int, seed: int, replay: int =
     }
     tables = {i: test_table(task, p) for i, p in tests.items()}
     cells = n - len(task.locations)
+    advance_, finish_ = _Direct(advance), _Direct(finish)
     for r in range(runs):
         state = family.allocate(n, cparams)
         q = np.zeros((n, 4), dtype=np.float64)
@@ -110,15 +138,25 @@ def run_task(task: Task, agent: str, params, runs: int, seed: int, replay: int =
             test = out.tests[k] if i in tests else None
             if test is not None:
                 target = task.locations[task.index(p.test)][1]
-                finish(cparams, state, q)
+                finish_(r, cparams, state, q)
                 test.q_before[r] = q
                 test.greedy_length[r, 0] = greedy_walk(q, tables[i], p.starts[0], target)
             if p.steps is not None:
                 counters[POSITION] = p.starts[0]
                 counters[IN_EPISODE] = 0
                 protocol = Protocol(int(counters[T]) + p.steps, 0, 0, 0, 0.0, 0)
-                advance(
-                    segments[i, p.starts[0]], protocol, cparams, state, q, trace, act_rng, plan_rng, slip_rng, counters
+                advance_(
+                    (r, i, p.starts[0]),
+                    segments[i, p.starts[0]],
+                    protocol,
+                    cparams,
+                    state,
+                    q,
+                    trace,
+                    act_rng,
+                    plan_rng,
+                    slip_rng,
+                    counters,
                 )
             else:
                 done = attempts = 0
@@ -129,8 +167,18 @@ def run_task(task: Task, agent: str, params, runs: int, seed: int, replay: int =
                     counters[POSITION] = start
                     counters[IN_EPISODE] = 0
                     protocol = Protocol(t0 + p.trial_steps, int(counters[EPISODE]) + 1, p.trial_steps, 0, 0.0, 0)
-                    advance(
-                        segments[i, start], protocol, cparams, state, q, trace, act_rng, plan_rng, slip_rng, counters
+                    advance_(
+                        (r, i, start),
+                        segments[i, start],
+                        protocol,
+                        cparams,
+                        state,
+                        q,
+                        trace,
+                        act_rng,
+                        plan_rng,
+                        slip_rng,
+                        counters,
                     )
                     attempts += 1
                     last = int(trace.next_states[int(counters[T]) - 1])
@@ -140,7 +188,7 @@ def run_task(task: Task, agent: str, params, runs: int, seed: int, replay: int =
                     if test is not None:
                         test.lengths[r, done] = int(counters[T]) - t0
                         test.ends[r, done] = end
-                        finish(cparams, state, q)
+                        finish_(r, cparams, state, q)
                         test.greedy_length[r, done + 1] = greedy_walk(q, tables[i], p.starts[0], target)
                     done += 1
             if p.replay and replay > 0:
