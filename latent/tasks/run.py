@@ -23,7 +23,8 @@ whether the greedy walk reaches the test's location (:mod:`latent.analysis.reval
 its compiled transcription :mod:`latent.tasks.walk`).
 
 Speed: ``advance`` and ``finish`` are called through :class:`_Direct` (numba's argument typing once
-per run and segment, not once per trial); the numbers are the same machine code's.
+per phase and start, not once per trial: every run's state comes from the same ``allocate``, of
+the same types); the numbers are the same machine code's.
 """
 
 from __future__ import annotations
@@ -138,7 +139,7 @@ def run_task(task: Task, agent: str, params, runs: int, seed: int, replay: int =
             test = out.tests[k] if i in tests else None
             if test is not None:
                 target = task.locations[task.index(p.test)][1]
-                finish_(r, cparams, state, q)
+                finish_(None, cparams, state, q)
                 test.q_before[r] = q
                 test.greedy_length[r, 0] = greedy_walk(q, tables[i], p.starts[0], target)
             if p.steps is not None:
@@ -146,7 +147,7 @@ def run_task(task: Task, agent: str, params, runs: int, seed: int, replay: int =
                 counters[IN_EPISODE] = 0
                 protocol = Protocol(int(counters[T]) + p.steps, 0, 0, 0, 0.0, 0)
                 advance_(
-                    (r, i, p.starts[0]),
+                    (i, p.starts[0]),
                     segments[i, p.starts[0]],
                     protocol,
                     cparams,
@@ -168,7 +169,7 @@ def run_task(task: Task, agent: str, params, runs: int, seed: int, replay: int =
                     counters[IN_EPISODE] = 0
                     protocol = Protocol(t0 + p.trial_steps, int(counters[EPISODE]) + 1, p.trial_steps, 0, 0.0, 0)
                     advance_(
-                        (r, i, start),
+                        (i, start),
                         segments[i, start],
                         protocol,
                         cparams,
@@ -188,7 +189,7 @@ def run_task(task: Task, agent: str, params, runs: int, seed: int, replay: int =
                     if test is not None:
                         test.lengths[r, done] = int(counters[T]) - t0
                         test.ends[r, done] = end
-                        finish_(r, cparams, state, q)
+                        finish_(None, cparams, state, q)
                         test.greedy_length[r, done + 1] = greedy_walk(q, tables[i], p.starts[0], target)
                     done += 1
             if p.replay and replay > 0:
