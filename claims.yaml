@@ -1128,6 +1128,39 @@ menezes-tolman-honzik:
     a: SR-Dyna/targeted
     op: lt
     b: SR-Dyna/none
+  - text: >-
+      SR-Dyna keeps the route it learns after continuous (random) pre-exposure: its greedy path still reaches G after
+      the last learning trial in at least half the runs (not the paper's claim: a check that "recovered" and "trials to
+      recover", which count the first trial that reaches, do not hide a route learnt and lost)
+    metric: learning.kept
+    a: SR-Dyna/continuous
+    op: at_least
+    value: 0.5
+    why:
+      text: >-
+        the agent's behaviour, not a bug (the kernel equals tests/reference_agents.py bit for bit on this task,
+        tools/srprobe_reference.py). In continuous (and mistargeted) pre-exposure G is a plain cell, so both the SR
+        rows and the replay memory (G's pairs lead on into the maze, not to G's exit) count many entries into G per
+        pass; once w[G] is learnt the values overshoot the reward (mean over runs of max Q 4.9 after learning trial 4,
+        where an exact SR gives at most 1; targeted: 0.79 after trial 3, 0.95 after trial 5), and as real steps and replay correct them the pairs that
+        run into a wall, whose greedy replay bootstraps from their own row, fall behind: the greedy walk then stops
+        on such a self-loop action (in 36-40 of the 39-40 failing runs of 40 after each of trials 7-20). Measured outside the pipeline with
+        tools/srprobe_stuck.py and tools/srprobe.py (40 runs): clearing the memory or resetting G's rows at the start
+        of learning alone does not prevent the loss, both together stop the steps per trial rising again; 50 replay
+        steps per real step (not 10) recover the route by trial 19. The tests below measure only that the route was
+        learnt first and is kept when G ends every pre-exposure trial
+      tests:
+      - text: SR-Dyna after continuous pre-exposure had learnt the route (its greedy path reached after some learning
+          trial in at least 90% of runs)
+        metric: learning.recovered
+        a: SR-Dyna/continuous
+        op: at_least
+        value: 0.9
+      - text: SR-Dyna after targeted pre-exposure (G ends every trial) keeps the route in at least 90% of runs
+        metric: learning.kept
+        a: SR-Dyna/targeted
+        op: at_least
+        value: 0.9
   - text: SR-TD learns faster after targeted pre-exposure than after continuous (random) pre-exposure
     metric: learning.mean_trial_steps
     a: SR-TD/targeted

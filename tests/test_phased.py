@@ -278,3 +278,18 @@ def test_the_validate_stage_refuses_a_bad_task_in_one_line_exit_2(tmp_path):
     assert len(proc.stderr.strip().splitlines()) == 1
     assert "experiments.bad-task.phases[1] (after).test: the location R" in proc.stderr
     assert not (tmp_path / "results").exists()
+
+
+def test_kept_sees_a_route_learned_and_lost():
+    """``recovered`` counts a run whose greedy walk reached once; ``kept`` only one that still reaches
+    after the last trial (hand-made flags: run 0 learns and loses the route, as SR-Dyna after
+    continuous pre-exposure in menezes-tolman-honzik; run 1 learns and keeps it; run 2 never)."""
+    from latent.analysis.revaluation import test_measures as measures
+
+    greedy = np.array([[0, 1, 1, 0, 0], [0, 0, 1, 1, 1], [0, 0, 0, 0, 0]], dtype=bool)
+    lengths = np.full((3, 4), 10)
+    ends = np.zeros((3, 4), dtype=np.int64)
+    out = measures(np.zeros((3, 2, 4)), lengths, ends, greedy, 0)
+    assert out["recovered"].tolist() == [1.0, 1.0, 0.0]
+    assert out["trials_to_recover"].tolist() == [1.0, 2.0, 5.0]
+    assert out["kept"].tolist() == [0.0, 1.0, 0.0]

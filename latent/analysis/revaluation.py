@@ -9,7 +9,10 @@ agent's greedy policy, as the earlier phases left it, lead from the test's start
   it ended at the location (the agent acting epsilon-greedily and learning); the mean steps per test
 trial (the learning speed Menezes et al. compare across pre-exposure designs); the trials to recover,
   the first trial after which the run's greedy walk reaches the location (0 = at once; a run that
-  never does is censored at trials + 1 and counted in ``recovered``).
+  never does is censored at trials + 1 and counted in ``recovered``); and whether the greedy walk
+  still reaches after the last trial (``kept``: ``recovered`` counts a run whose walk reached once
+  and was lost again, as SR-Dyna's after Menezes et al.'s continuous pre-exposure, a run that
+  ``kept`` does not).
 
 The greedy walk (:func:`greedy_walk`) takes the first maximal action in the order up, down, left,
 right (``np.argmax``), the rule of the kernel's ``greedy_reaches`` (:mod:`latent.run.loop`), so
@@ -58,6 +61,7 @@ def test_measures(q_before, lengths, ends, greedy, target_index: int) -> dict[st
         out["mean_trial_steps"] = lengths.mean(axis=1).astype(float)
         out["trials_to_recover"] = first_true(greedy).astype(float)
         out["recovered"] = greedy.any(axis=1).astype(float)
+        out["kept"] = greedy[:, -1].astype(float)
     return out
 
 

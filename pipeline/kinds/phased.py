@@ -13,7 +13,7 @@ The runs are simulated here, in the aggregate stage (the simulate stage has no c
 a phased run is not one :class:`~latent.run.config.RunConfig`), and not cached: the three tasks'
 runs cost seconds (``latent.tasks.run``). Metrics per agent and test phase
 (:mod:`latent.analysis.revaluation`): ``at_once``, ``first_trial_steps``, ``first_trial_reached``,
-``trials_to_recover``, ``recovered`` (95% bootstrap intervals over runs), and beside them the
+``trials_to_recover``, ``recovered``, ``kept`` (95% bootstrap intervals over runs), and beside them the
 paper's criterion (``paper``: the greedy walk on the median values, one yes/no). Curves that
 differ only in their replay count act identically until the first replay (the same streams):
 ``paired`` holds their per-run differences in ``at_once``, with intervals.
@@ -37,6 +37,7 @@ PHASE_KEYS = ("name", "world", "rewards", "terminals", "steps", "trials", "trial
 PHASE_KEYS += ("counted_at",)
 PHASE_KEYS += ("replay", "test")
 MEASURES = ("at_once", "first_trial_steps", "first_trial_reached", "mean_trial_steps", "trials_to_recover", "recovered")
+MEASURES += ("kept",)
 LABELS = {
     "at_once": "greedy path reaches at once (fraction of runs)",
     "first_trial_steps": "steps in the first test trial",
@@ -44,6 +45,7 @@ LABELS = {
     "mean_trial_steps": "steps per test trial (mean)",
     "trials_to_recover": "trials to recover",
     "recovered": "recovered (fraction)",
+    "kept": "greedy path reaches after the last trial (fraction)",
 }
 
 
