@@ -1147,8 +1147,9 @@ menezes-tolman-honzik:
         on such a self-loop action (in 36-40 of the 39-40 failing runs of 40 after each of trials 7-20). Measured outside the pipeline with
         tools/srprobe_stuck.py and tools/srprobe.py (40 runs): clearing the memory or resetting G's rows at the start
         of learning alone does not prevent the loss, both together stop the steps per trial rising again; 50 replay
-        steps per real step (not 10) recover the route by trial 19. The tests below measure only that the route was
-        learnt first and is kept when G ends every pre-exposure trial
+        steps per real step (not 10) recover the route by trial 19. The tests below measure that the route was learnt
+        first, is kept when G ends every pre-exposure trial, and is kept by SR-MB, which holds the same stale model but
+        no lagging SR rows
       tests:
       - text: SR-Dyna after continuous pre-exposure had learnt the route (its greedy path reached after some learning
           trial in at least 90% of runs)
@@ -1159,6 +1160,12 @@ menezes-tolman-honzik:
       - text: SR-Dyna after targeted pre-exposure (G ends every trial) keeps the route in at least 90% of runs
         metric: learning.kept
         a: SR-Dyna/targeted
+        op: at_least
+        value: 0.9
+      - text: SR-MB after continuous pre-exposure, whose one-step model holds the same stale pairs of G but whose SR is
+          the exact (I - gamma P)^-1 of it at every change (no lagging rows), keeps the route in at least 90% of runs
+        metric: learning.kept
+        a: SR-MB/continuous
         op: at_least
         value: 0.9
   - text: SR-TD learns faster after targeted pre-exposure than after continuous (random) pre-exposure
