@@ -1141,10 +1141,12 @@ menezes-tolman-honzik:
         the agent's behaviour, not a bug (the kernel equals tests/reference_agents.py bit for bit on this task,
         tools/srprobe_reference.py). In continuous (and mistargeted) pre-exposure G is a plain cell, so both the SR
         rows and the replay memory (G's pairs lead on into the maze, not to G's exit) count many entries into G per
-        pass; once w[G] is learnt the values overshoot the reward (mean over runs of max Q 4.9 after learning trial 4,
-        where an exact SR gives at most 1; targeted: 0.79 after trial 3, 0.95 after trial 5), and as real steps and replay correct them the pairs that
-        run into a wall, whose greedy replay bootstraps from their own row, fall behind: the greedy walk then stops
-        on such a self-loop action (in 36-40 of the 39-40 failing runs of 40 after each of trials 7-20). Measured outside the pipeline with
+        pass; once w[G] is learnt the values overshoot the reward (measured: mean over runs of max Q 4.9 after learning
+        trial 4, where an exact SR gives at most 1; targeted: 0.79 after trial 3, 0.95 after trial 5), and the greedy
+        walk then stops on a move into a wall, which leaves the agent in place (measured: in 36-40 of the 39-40 failing
+        runs of 40 after each of trials 7-20). Why those self-loop pairs stay on top while the values come down (their
+        greedy replay bootstraps from their own row, so they fall more slowly than the route's pairs) is a hypothesis,
+        not ablated. Measured outside the pipeline with
         tools/srprobe_stuck.py and tools/srprobe.py (40 runs): clearing the memory or resetting G's rows at the start
         of learning alone does not prevent the loss, both together stop the steps per trial rising again; 50 replay
         steps per real step (not 10) recover the route by trial 19. The tests below measure that the route was learnt
