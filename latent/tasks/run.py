@@ -134,6 +134,11 @@ def run_task(task: Task, agent: str, params, runs: int, seed: int, replay: int =
         q = np.zeros((n, 4), dtype=np.float64)
         act_rng, plan_rng, slip_rng = run_streams(seed, r)
         counters = np.zeros(N_COUNTERS, dtype=np.int64)
+
+        def go(i, start, protocol, state=state, q=q, rngs=(act_rng, plan_rng, slip_rng), counters=counters):
+            """Advance the run from ``start`` through phase ``i``'s segment until ``protocol`` ends."""
+            advance_((i, start), segments[i, start], protocol, cparams, state, q, trace, *rngs, counters)
+
         k = 0
         for i, p in enumerate(task.phases):
             test = out.tests[k] if i in tests else None
@@ -146,19 +151,7 @@ def run_task(task: Task, agent: str, params, runs: int, seed: int, replay: int =
                 counters[POSITION] = p.starts[0]
                 counters[IN_EPISODE] = 0
                 protocol = Protocol(int(counters[T]) + p.steps, 0, 0, 0, 0.0, 0)
-                advance_(
-                    (i, p.starts[0]),
-                    segments[i, p.starts[0]],
-                    protocol,
-                    cparams,
-                    state,
-                    q,
-                    trace,
-                    act_rng,
-                    plan_rng,
-                    slip_rng,
-                    counters,
-                )
+                go(i, p.starts[0], protocol)
             else:
                 done = attempts = 0
                 counted = None if p.counted_at is None else task.index(p.counted_at)
@@ -168,19 +161,7 @@ def run_task(task: Task, agent: str, params, runs: int, seed: int, replay: int =
                     counters[POSITION] = start
                     counters[IN_EPISODE] = 0
                     protocol = Protocol(t0 + p.trial_steps, int(counters[EPISODE]) + 1, p.trial_steps, 0, 0.0, 0)
-                    advance_(
-                        (i, start),
-                        segments[i, start],
-                        protocol,
-                        cparams,
-                        state,
-                        q,
-                        trace,
-                        act_rng,
-                        plan_rng,
-                        slip_rng,
-                        counters,
-                    )
+                    go(i, start, protocol)
                     attempts += 1
                     last = int(trace.next_states[int(counters[T]) - 1])
                     end = last - cells if last >= cells else -1
