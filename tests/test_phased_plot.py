@@ -84,3 +84,21 @@ def test_a_rewarded_task_keeps_its_at_once_panel_and_draws_no_empty_panel():
     axes = _all_axes(fig)
     assert not [ax.get_title() for ax in axes if _empty(ax)]
     assert np.isfinite([ax.get_ylim() for ax in axes]).all()
+
+
+def test_svg_clip_ids_do_not_depend_on_the_last_bits_of_a_layout():
+    """Two SVGs of one figure whose clip rectangles differ only past the printed digits (matplotlib
+    hashes the full floats, so they got other ids) come out identical; references and definitions
+    are renamed alike, in order of first appearance."""
+    from latent.plots.style import stable_clip_ids
+
+    def svg(a: str, b: str) -> str:
+        return (
+            f'<path clip-path="url(#{a})"/><path clip-path="url(#{b})"/><path clip-path="url(#{a})"/>'
+            f'<defs><clipPath id="{a}"><rect x="1"/></clipPath><clipPath id="{b}"><rect x="2"/></clipPath></defs>'
+        )
+
+    one, other = stable_clip_ids(svg("p219df457fb", "p6b988e14dc")), stable_clip_ids(svg("pb5d430d7f2", "p807b2918ec"))
+    assert one == other
+    assert one.count("url(#clip0)") == 2 and one.count("url(#clip1)") == 1
+    assert '<clipPath id="clip0"><rect x="1"/>' in one and '<clipPath id="clip1"><rect x="2"/>' in one

@@ -60,5 +60,32 @@ def write_figure(fig, path: str | Path, atomic_write=None) -> Path:
         from latent.storage.atomic import atomic_write
     path = Path(path)
     meta = FORMATS[path.suffix.lower()]
-    atomic_write(path, lambda tmp: fig.savefig(tmp, format=path.suffix.lower()[1:], metadata=meta))
+    if path.suffix.lower() != ".svg":
+        atomic_write(path, lambda tmp: fig.savefig(tmp, format=path.suffix.lower()[1:], metadata=meta))
+        return path
+
+    def write_svg(tmp) -> None:
+        fig.savefig(tmp, format="svg", metadata=meta)
+        Path(tmp).write_text(stable_clip_ids(Path(tmp).read_text()))
+
+    atomic_write(path, write_svg)
     return path
+
+
+def stable_clip_ids(svg: str) -> str:
+    """``svg`` with each clip path's id renamed ``clip<n>`` in the order of first appearance.
+
+    matplotlib names a clip rectangle by a hash of its corners at full float precision, and a
+    layout can differ there in the last bits from one process to the next (seen: the same figure
+    of russek-detour gave two sets of ids, every printed coordinate equal), so the same data gave
+    different bytes. The ids carry nothing else: references and definitions are renamed alike."""
+    import re
+
+    ids = re.findall(r'<clipPath id="([^"]+)"', svg)
+    if not ids:
+        return svg
+    pattern = re.compile("|".join(re.escape(i) for i in ids))
+    order: dict[str, str] = {}
+    for match in pattern.finditer(svg):
+        order.setdefault(match.group(0), f"clip{len(order)}")
+    return pattern.sub(lambda m: order[m.group(0)], svg)
