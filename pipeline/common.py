@@ -45,7 +45,7 @@ def _seconds_since_process_start() -> float | None:
 
 def stage_main(fn: Callable[[list[str]], None]) -> None:
     """Run a stage; a LatentError, or an input an earlier stage should have written, becomes one
-    line on stderr and exit code 2. With ``$LATENT_STAGE_TIMES`` set, the stage's start-up and
+    line on stderr and exit code 2; Ctrl-C one line and exit code 130. With ``$LATENT_STAGE_TIMES`` set, the stage's start-up and
     import, compute and write seconds are appended to that file (``benchmarks/repro.py``)."""
     stage = Path(sys.argv[0]).stem
     started, t0 = _seconds_since_process_start(), time.perf_counter()
@@ -77,6 +77,10 @@ def stage_main(fn: Callable[[list[str]], None]) -> None:
     except OSError as exc:
         print(f"{stage}: error: {exc.filename or ''}: {exc.strerror or exc}", file=sys.stderr)
         raise SystemExit(2) from None
+    except KeyboardInterrupt:
+        # every output is written through atomic_write, which removes its temporary on the way out
+        print(f"{stage}: interrupted; no output was half-written", file=sys.stderr)
+        raise SystemExit(130) from None
 
 
 def atomic_write(path: Path, write: Callable[[Path], None]) -> None:

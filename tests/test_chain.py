@@ -83,3 +83,31 @@ def test_each_step_runs_only_when_its_inputs_changed(work: Path):
     rerun = copy.deepcopy(TINY)
     rerun["experiments"]["t-steps"]["runs"] = 5  # the experiment's own parameter: everything
     assert run_chain("t-steps", rerun) == ALL_RAN
+
+
+def test_interrupted_stage_says_one_line_and_keeps_the_old_file(tmp_path: Path, monkeypatch, capsys) -> None:
+    """Ctrl-C in a stage: one line on stderr, exit 130, and the file being written keeps its old bytes
+    (no traceback, no temporary left beside it)."""
+    from pipeline.common import stage_main, write_text
+
+    out = tmp_path / "out.txt"
+    out.write_text("good\n")
+
+    def stage(argv: list[str]) -> None:
+        def half(tmp: Path) -> None:
+            Path(tmp).write_text("half")
+            raise KeyboardInterrupt
+
+        from pipeline.common import atomic_write
+
+        atomic_write(out, half)
+
+    monkeypatch.setattr("sys.argv", ["chain.py", "x"])
+    with pytest.raises(SystemExit) as exc:
+        stage_main(stage)
+    assert exc.value.code == 130
+    err = capsys.readouterr().err
+    assert err == "chain: interrupted; no output was half-written\n"
+    assert out.read_text() == "good\n" and sorted(p.name for p in tmp_path.iterdir()) == ["out.txt"]
+    write_text(out, "new\n")  # the writer still works afterwards
+    assert out.read_text() == "new\n"

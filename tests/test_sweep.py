@@ -392,6 +392,15 @@ def test_named_sweep_rejects_run_options_and_unknown_names(tmp_path):
 
 
 def test_a_scheduler_that_does_not_answer_is_one_line_and_exit_2_within_the_timeout(tmp_path):
+    # the same command rejected before it connects: its time is the interpreter's start-up and
+    # imports on this machine at this load, which the bound below must not count
+    start = time.perf_counter()
+    rejected = run_cli(
+        "sweep", "blocking", "--agent", "dyna-q", "--grid", "epsilon=0.1", "--metric", "latent_index_vs_hr",
+        "--scheduler", UNREACHABLE, env={"LATENT_CACHE_DIR": str(tmp_path)},
+    )  # fmt: skip
+    start_up = time.perf_counter() - start
+    assert rejected.returncode == 2
     start = time.perf_counter()
     proc = run_cli(
         "sweep",
@@ -415,7 +424,7 @@ def test_a_scheduler_that_does_not_answer_is_one_line_and_exit_2_within_the_time
         r"\((OSError|TimeoutError)\)",  # refused at once, or retried until the timeout on a slow machine
         proc.stderr.strip(),
     ), proc.stderr
-    assert elapsed < 2 + 8  # the timeout plus interpreter start-up
+    assert elapsed - start_up < 2 + 5, (elapsed, start_up)  # the timeout, not the default 10 s
     proc = run_cli(
         "sweep",
         "blocking",

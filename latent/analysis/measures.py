@@ -28,6 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from latent.analysis.stats import Statistic
+from latent.run.results import padded_cumsum
 
 DEFINITIONS = {
     "cumulative_reward": "goals reached in steps 1..t, mean over runs, 95% percentile bootstrap over runs",
@@ -76,8 +77,7 @@ class CurveRuns:
 def cumulative(c: CurveRuns) -> np.ndarray:
     """(runs, T) cumulative reward; a run that ended early carries its total on flat (its padding,
     -1 past ``lengths``, is masked by step, not by sign: a graph's negative reward counts)."""
-    inside = np.arange(c.rewards.shape[1]) < np.asarray(c.lengths)[:, None]
-    return np.cumsum(np.where(inside, c.rewards, 0), axis=1, dtype=np.float64)
+    return padded_cumsum(c.rewards, c.lengths)
 
 
 def completed_episode_lengths(c: CurveRuns, goal: int, max_episode_steps: int | None) -> np.ndarray:

@@ -13,6 +13,14 @@ from latent.run.config import RunConfig
 _NOTHING = np.empty(0, dtype=np.int8)
 
 
+def padded_cumsum(rewards: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+    """(runs, T) float64 running sum over steps 1..t of ``rewards`` padded as :meth:`RunResult.stack`
+    pads them (-1 past a run's ``lengths``): the padding is masked by step, not by sign, so a
+    graph's negative reward counts and a run that ended early carries its total on flat."""
+    inside = np.arange(rewards.shape[1]) < np.asarray(lengths)[:, None]
+    return np.cumsum(np.where(inside, rewards, 0), axis=1, dtype=np.float64)
+
+
 @dataclass(slots=True)
 class RunOutput:
     """One run's arrays and totals, by name (the runner lets go of each array as it stacks them)."""
@@ -76,8 +84,7 @@ class RunResult:
         """(runs, T) reward summed over steps 1..t (a finished run's total carries on flat: its
         padding, -1 past ``lengths``, is masked by step, not by sign, so a graph's negative reward
         counts)."""
-        inside = np.arange(self.rewards.shape[1]) < self.lengths[:, None]
-        return np.cumsum(np.where(inside, self.rewards, 0), axis=1, dtype=np.float64)
+        return padded_cumsum(self.rewards, self.lengths)
 
     def episode_lengths(self) -> np.ndarray:
         """(runs, max episodes) steps of each completed episode; NaN where a run did not finish it."""

@@ -196,3 +196,13 @@ def check_task(task: Task, where: str) -> None:
                 f"{at}.test: no decision point between the start {divmod(start, maze.cols)} and {p.test} "
                 "(no cell on a shortest path where three or more moves lead to different cells)"
             )
+
+
+def rewarded_before(task: Task, test_name: str) -> bool:
+    """Does any phase before the test ``test_name`` give a reward (so its values can be other than 0)?"""
+    for phase in task.phases:
+        if phase.name == test_name:
+            return False
+        if any(v > 0 for _, v in phase.rewards):
+            return True
+    return False

@@ -20,6 +20,7 @@ import math
 
 import numpy as np
 
+from latent.tasks.phases import rewarded_before
 from latent.world.transitions import world_of
 
 GROUP_COLOURS = ("tab:red", "tab:blue", "tab:olive", "0.35", "tab:purple", "tab:cyan", "tab:brown", "tab:pink")
@@ -35,16 +36,6 @@ def _colours(labels: list[str]) -> dict:
     import matplotlib
 
     return {label: matplotlib.colormaps["tab20"](i % 20) for i, label in enumerate(labels)}
-
-
-def rewarded_before(task, test_name: str) -> bool:
-    """Does any phase before the test ``test_name`` give a reward (so its values can be other than 0)?"""
-    for phase in task.phases:
-        if phase.name == test_name:
-            return False
-        if any(v > 0 for _, v in phase.rewards):
-            return True
-    return False
 
 
 def summary_measure(exp, metrics: dict, test) -> str:

@@ -24,7 +24,7 @@ from __future__ import annotations
 from latent.agents.registry import FAMILY
 from latent.common.errors import ConfigError, LatentError
 from latent.run.config import RunConfig
-from latent.tasks.phases import REPLAYING, Phase, Task, check_task
+from latent.tasks.phases import REPLAYING, Phase, Task, check_task, rewarded_before
 from latent.world.transitions import world_of
 from pipeline.claims import Targets, claim_lines, fmt
 from pipeline.experiments import Experiment, agent_specs, check_keys
@@ -328,6 +328,8 @@ def aggregate(exp, runs, est):  # noqa: ARG001 -- runs: the simulate stage ran n
         "bootstrap": {"resamples": est.resamples, "level": 0.95},
         "locations": {n: list(divmod(c, maze.cols)) for n, c in first.locations},
         "phases": {str(g): [_describe(p, maze) for p in t.phases] for g, t in tasks.items()},
+        # tests before which no phase of any group pays: every value is 0 when they start
+        "unrewarded": [p.name for p in tests if not any(rewarded_before(t, p.name) for t in tasks.values())],
         "replay": {label: spec["replay"] for label, spec in exp.settings["agents"].items()},
         "agents": agents,
         "paper": paper,
@@ -396,6 +398,14 @@ def section(name: str, m: dict, claim) -> str:
         keys = [k for k in MEASURES if any(k in a[test] for a in m["agents"].values())]
         lines.append(f"Test `{test}` (means with 95% bootstrap intervals over runs):")
         lines.append("")
+        if test in m.get("unrewarded", ()):
+            lines.append(
+                "No phase before this test pays a reward, so every value is 0 when it starts: no greedy path "
+                "reaches at once (the paper's criterion and ours alike), and those two columns and `criteria` "
+                "agree by construction. The groups differ in the trials: steps per trial, trials to recover, "
+                "and whether the route is kept after the last trial."
+            )
+            lines.append("")
         lines.append(
             "| curve | paper's criterion (median values) | " + " | ".join(LABELS[k] for k in keys) + " | criteria |"
         )
