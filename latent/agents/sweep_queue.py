@@ -39,7 +39,7 @@ from latent.common.jit import njit
 
 TIES_INDEX, TIES_FIFO, TIES_RANDOM = 0, 1, 2
 SHIFT = 3
-FANOUT = 1 << SHIFT
+FANOUT = 1 << SHIFT  # _max8 assumes 8
 EMPTY = -1.0  # below every priority (priorities are absolute values)
 SEQ = 0  # index into Queue.counts: the next push stamp
 LAST_STAMP = np.iinfo(np.int64).max
@@ -113,6 +113,19 @@ def push(queue, item, priority, ties):
 
 
 @njit(nogil=True, cache=True, inline="always")
+def _max8(pri, first):
+    """The highest of ``pri[first : first + 8]``, as a pairwise tree (depth 3, not a chain of 7):
+    exact, as the priorities are never NaN nor -0.0 (absolute values, or EMPTY)."""
+    a = pri[first] if pri[first] > pri[first + 1] else pri[first + 1]
+    b = pri[first + 2] if pri[first + 2] > pri[first + 3] else pri[first + 3]
+    c = pri[first + 4] if pri[first + 4] > pri[first + 5] else pri[first + 5]
+    d = pri[first + 6] if pri[first + 6] > pri[first + 7] else pri[first + 7]
+    a = a if a > b else b
+    c = c if c > d else d
+    return a if a > c else c
+
+
+@njit(nogil=True, cache=True, inline="always")
 def pop(queue, ties, rng):
     """Remove and return the first item by the tie rule ``ties`` (see the module docstring)."""
     pri, count, stamp, offsets = queue.pri, queue.count, queue.stamp, queue.offsets
@@ -146,9 +159,7 @@ def pop(queue, ties, rng):
     for level in range(1, levels):
         first = offsets[level - 1] + ((i >> SHIFT) << SHIFT)
         i >>= SHIFT
-        best = EMPTY
-        for c in range(first, first + FANOUT):
-            best = max(best, pri[c])
+        best = _max8(pri, first)
         node = offsets[level] + i
         pri[node] = best
         if ties == TIES_RANDOM:
