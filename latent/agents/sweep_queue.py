@@ -115,7 +115,9 @@ def push(queue, item, priority, ties):
 @njit(nogil=True, cache=True, inline="always")
 def _max8(pri, first):
     """The highest of ``pri[first : first + 8]``, as a pairwise tree (depth 3, not a chain of 7):
-    exact, as the priorities are never NaN nor -0.0 (absolute values, or EMPTY)."""
+    exact, as the priorities are never NaN nor -0.0 (absolute values, or EMPTY). Issue 21: prioritized
+    sweeping (``last``, index rule, paper-blocking settings) 143 -> 126 CPU ns per update with it
+    (benchmarks/throughput.py's queue rows, interleaved with main, 3 rounds, load 13)."""
     a = pri[first] if pri[first] > pri[first + 1] else pri[first + 1]
     b = pri[first + 2] if pri[first + 2] > pri[first + 3] else pri[first + 3]
     c = pri[first + 4] if pri[first + 4] > pri[first + 5] else pri[first + 5]
