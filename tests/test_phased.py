@@ -316,3 +316,20 @@ def test_kept_sees_a_route_learned_and_lost():
     assert out["recovered"].tolist() == [1.0, 1.0, 0.0]
     assert out["trials_to_recover"].tolist() == [1.0, 2.0, 5.0]
     assert out["kept"].tolist() == [0.0, 1.0, 0.0]
+
+
+def test_runs_over_threads_equal_runs_one_after_another():
+    """Each run has its own state, values, trace and streams and writes only its row: the arrays do
+    not depend on the threads (russek-policy: counted_at repeats, offline replay, two families)."""
+    from latent.tasks.run import run_task
+
+    exp = _exp("russek-policy", runs=5, agents=("Dyna-Q (replay 10)", "SR-Dyna (replay 10)"), groups=False)
+    for label, c in exp.settings["agents"].items():
+        task = exp.settings["tasks"][c["group"]]
+        one, many = (run_task(task, c["agent"], c["params"], 5, 3, c["replay"], workers=w) for w in (1, 3))
+        assert one.updates.tobytes() == many.updates.tobytes(), label
+        for a, b in zip(one.tests, many.tests, strict=True):
+            for f in ("q_before", "lengths", "ends", "greedy", "greedy_length"):
+                x, y = getattr(a, f), getattr(b, f)
+                assert x.dtype == y.dtype and x.shape == y.shape and x.tobytes() == y.tobytes(), (label, f)
+        assert len({row.tobytes() for row in one.tests[-1].q_before}) == 5, label  # five different runs

@@ -5,8 +5,7 @@ Numba keys a cached function on its own source file only, so editing a helper in
 (an agent module the runner's loop inlines, a constant in :mod:`latent.common.constants`) would
 leave the old compiled loop in use. Here the cache folder is named by a hash of every source file
 the compiled code can depend on (the static import closure of :mod:`latent.run.compiled`, which
-imports the loop and every agent family, and of :mod:`latent.tasks.compiled`, the phased tasks'
-loop, which calls the greedy walk and the replay routines: :mod:`latent.common.closure`), so any edit there compiles
+imports the loop and every agent family: :mod:`latent.common.closure`), so any edit there compiles
 afresh and an unchanged tree loads from the cache.
 It is ``latent/__pycache__/numba-<hash>`` beside the package, or, where the package folder is not
 writable, ``$XDG_CACHE_HOME/latent-numba/<hash>``. A ``NUMBA_CACHE_DIR`` set by the user is left
@@ -29,14 +28,13 @@ __all__ = ["njit", "source_hash"]
 
 _PACKAGE = Path(__file__).resolve().parents[1]
 COMPILED_ROOT = "latent.run.compiled"  # imports the loop and every agent family
-COMPILED_ROOTS = (COMPILED_ROOT, "latent.tasks.compiled")  # and the phased tasks' run loop
 
 
 @cache
 def source_hash() -> str:
     """SHA-256 (16 hex digits) of numba's version and the sources compiled code may depend on."""
     h = hashlib.sha256(numba.__version__.encode())
-    for path in import_closure(list(COMPILED_ROOTS), packages=("latent",), roots={"latent": _PACKAGE.parent}):
+    for path in import_closure([COMPILED_ROOT], packages=("latent",), roots={"latent": _PACKAGE.parent}):
         h.update(path.relative_to(_PACKAGE).as_posix().encode() + b"\0" + path.read_bytes())
     return h.hexdigest()[:16]
 

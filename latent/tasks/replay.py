@@ -12,12 +12,9 @@ step, each agent family's own per-step replay run on its own, drawing from the p
 
 from __future__ import annotations
 
-from latent.agents import mbv, prioritized, successor, tabular
 from latent.agents.models import N_OBSERVED
 from latent.agents.successor import sr_update
-from latent.agents.tabular import plan
 from latent.common.jit import njit
-from latent.run.loop import implements
 
 
 @njit(nogil=True, cache=True)
@@ -27,28 +24,3 @@ def successor_replay(params, state, q, t, rng, n):  # noqa: ARG001 -- t: the rou
     for _ in range(n):
         p = mem.observed[int(rng.random() * n_observed)]
         sr_update(state, q, p >> 2, p & 3, mem.model_next[p], mem.model_terminal[p], 0.0, params.gamma, params.alpha)
-
-
-def offline_replay(params, state, q, t, rng, n):  # noqa: ARG001 -- the stub the families' overloads fill in
-    """The family's offline replay of ``n`` samples (module docstring), for compiled callers
-    (:func:`latent.tasks.compiled.run_phases`); a family with no memory to replay does nothing
-    (:data:`latent.tasks.phases.REPLAYING`: the runner refuses a replay count for it)."""
-    raise NotImplementedError
-
-
-def _tabular_replay(params, state, q, t, rng, n):
-    plan(params, state, q, t, rng, n)
-
-
-def _successor_replay(params, state, q, t, rng, n):
-    successor_replay(params, state, q, t, rng, n)
-
-
-def _no_replay(params, state, q, t, rng, n):  # noqa: ARG001
-    pass
-
-
-implements(offline_replay, tabular.Params)(_tabular_replay)
-implements(offline_replay, successor.Params)(_successor_replay)
-implements(offline_replay, prioritized.Params)(_no_replay)
-implements(offline_replay, mbv.Params)(_no_replay)

@@ -22,13 +22,15 @@ trial, the length and end of each of its trials, and the values after each trial
 whether the greedy walk reaches the test's location (:mod:`latent.analysis.revaluation`;
 its compiled transcription :mod:`latent.tasks.walk`).
 
-Speed: :func:`run_task` runs each run in one compiled call (:func:`latent.tasks.compiled.run_phases`,
-the trial loop of :func:`run_stepwise` below written out in numba: the same calls in the same order,
-so the same numbers), and the runs over ``workers`` threads (default: every core this process may
-use; each run has its own state, values, trace and streams, and writes its row of the arrays over
-runs, so the order in which runs finish changes nothing). :func:`run_stepwise` is the plain driver,
-one Python call of ``advance`` per stretch or trial: the spec, and the oracle tests/test_phased.py
-holds the compiled loop to.
+Speed: ``advance`` and ``finish`` are called through :class:`_Direct` (numba's argument typing once
+per phase and start, not once per trial: every run's state comes from the same ``allocate``, of
+the same types); the numbers are the same machine code's. The runs go over ``workers`` threads
+(default: every core this process may use): the compiled calls release the GIL, each run has its
+own state, values, trace, counters and streams and writes only its row of the arrays over runs,
+so the numbers do not depend on ``workers`` or on the order in which runs finish. What is left
+in Python, measured (note-phasedloop): ~19 us a call of ``advance``, 16 of them numba unboxing the
+three Generators (5.6 us each), about 5% of the four phased experiments' CPU; the rest is the
+agents' own compiled work.
 """
 
 from __future__ import annotations
@@ -45,6 +47,29 @@ from latent.run.loop import EPISODE, IN_EPISODE, N_COUNTERS, POSITION, UPDATES, 
 from latent.run.streams import run_streams
 from latent.tasks.phases import MAX_REPEATS, REPLAYING, Task, magnitudes, n_states, segment, test_table
 from latent.tasks.walk import greedy_moves as greedy_walk
+
+
+class _Direct:
+    """Calls of one compiled function (a numba dispatcher) that skip numba's typing of the arguments
+    on every call: the arguments' types are taken once per ``key`` (the caller's promise that calls
+    under one key pass arguments of the same types) and the machine code compiled for them is then
+    called directly (the overload's ``entry_point``, what the dispatcher itself would call).
+    The same machine code as a dispatcher call, so the same numbers; typing a NamedTuple of arrays
+    costs tens of microseconds a call, over ~77,000 calls a run of menezes-tolman-honzik (note-pipecold)."""
+
+    def __init__(self, dispatcher):
+        self.dispatcher = dispatcher
+        self.entries: dict = {}
+
+    def __call__(self, key, *args):
+        entry = self.entries.get(key)
+        if entry is not None:
+            return entry(*args)
+        out = self.dispatcher(*args)  # compiles or loads the overload, and runs this call
+        sig = tuple(self.dispatcher.typeof_pyval(a) for a in args)
+        cres = self.dispatcher.overloads.get(sig)
+        self.entries[key] = self.dispatcher if cres is None else cres.entry_point
+        return out
 
 
 def _replay_routines() -> dict:
@@ -75,25 +100,29 @@ class TaskRuns:
     updates: np.ndarray | None = None  # (runs,) the loop's update counts (replay not included)
 
 
-def _checked(task: Task, agent: str, params, replay: int):
-    """The agent's family and compiled parameters, or a one-line refusal."""
+def run_task(
+    task: Task, agent: str, params, runs: int, seed: int, replay: int = 0, workers: int | None = None
+) -> TaskRuns:
+    """``runs`` runs of ``agent`` (a built-in name; ``params`` its validated
+    :class:`~latent.agents.params.AgentParams`) through ``task``, with ``replay`` offline samples
+    after each phase marked ``replay``, over ``workers`` threads (default: every core; the same
+    numbers whatever ``workers``)."""
+    from latent.run.simulate import default_workers
+
     if agent not in FAMILY:
         raise ConfigError(f"agent {agent!r}: phased tasks run built-in agents only ({', '.join(FAMILY)})")
     family_name = FAMILY[agent]
     family = FAMILIES[family_name]
+    routine = _replay_routines().get(family_name)
     cparams = family.compiled_params(agent, params)
-    if replay > 0 and (family_name not in _replay_routines() or agent not in REPLAYING):
+    if replay > 0 and (routine is None or agent not in REPLAYING):
         raise ConfigError(f"replay: {agent} has no memory to replay from (set replay: 0)")
-    return family, family_name, cparams
-
-
-def _empty(task: Task, agent: str, runs: int) -> TaskRuns:
-    """The result arrays, filled with what a trial never run leaves (length 0, end and moves -1)."""
     n = n_states(task)
+    mags = magnitudes(task)
+    capacity = task.max_steps() + 1
+    tests = {i: p for i, p in enumerate(task.phases) if p.test is not None}
     out = TaskRuns(agent=agent, runs=runs, updates=np.zeros(runs, dtype=np.int64))
-    for p in task.phases:
-        if p.test is None:
-            continue
+    for p in tests.values():
         trials = p.trials or 0
         out.tests.append(
             TestRuns(
@@ -106,42 +135,33 @@ def _empty(task: Task, agent: str, runs: int) -> TaskRuns:
                 greedy_length=np.full((runs, trials + 1), -1, dtype=np.int64),
             )
         )
-    return out
-
-
-def run_stepwise(task: Task, agent: str, params, runs: int, seed: int, replay: int = 0) -> TaskRuns:
-    """:func:`run_task`'s runs driven from Python, one call of ``advance`` per stretch or trial (the
-    module docstring; what :func:`latent.tasks.compiled.run_phases` transcribes): the spec of a
-    run, and the oracle the compiled loop is tested against. Slow (numba types every call's
-    arguments): for tests and reading."""
-    family, family_name, cparams = _checked(task, agent, params, replay)
-    routine = _replay_routines().get(family_name)
-    n = n_states(task)
-    mags = magnitudes(task)
-    trace = _trace(task.max_steps() + 1, 0, n)
-    tests = {i: p for i, p in enumerate(task.phases) if p.test is not None}
-    out = _empty(task, agent, runs)
     segments = {
         (i, s): segment(task, p, mags[i], s) for i, p in enumerate(task.phases) for s in dict.fromkeys(p.starts)
     }
     tables = {i: test_table(task, p) for i, p in tests.items()}
     cells = n - len(task.locations)
-    for r in range(runs):
+    advance_, finish_ = _Direct(advance), _Direct(finish)
+
+    def one(r: int) -> None:
+        """Run ``r``, written at row ``r`` of ``out``'s arrays."""
         state = family.allocate(n, cparams)
         q = np.zeros((n, 4), dtype=np.float64)
         act_rng, plan_rng, slip_rng = run_streams(seed, r)
         counters = np.zeros(N_COUNTERS, dtype=np.int64)
+        trace = _trace(capacity, 0, n)
 
-        def go(i, start, protocol, state=state, q=q, rngs=(act_rng, plan_rng, slip_rng), counters=counters):
+        rngs = (act_rng, plan_rng, slip_rng)
+
+        def go(i, start, protocol):
             """Advance the run from ``start`` through phase ``i``'s segment until ``protocol`` ends."""
-            advance(segments[i, start], protocol, cparams, state, q, trace, *rngs, counters)
+            advance_((i, start), segments[i, start], protocol, cparams, state, q, trace, *rngs, counters)
 
         k = 0
         for i, p in enumerate(task.phases):
             test = out.tests[k] if i in tests else None
             if test is not None:
                 target = task.locations[task.index(p.test)][1]
-                finish(cparams, state, q)
+                finish_(None, cparams, state, q)
                 test.q_before[r] = q
                 test.greedy_length[r, 0] = greedy_walk(q, tables[i], p.starts[0], target)
             if p.steps is not None:
@@ -167,7 +187,7 @@ def run_stepwise(task: Task, agent: str, params, runs: int, seed: int, replay: i
                     if test is not None:
                         test.lengths[r, done] = int(counters[T]) - t0
                         test.ends[r, done] = end
-                        finish(cparams, state, q)
+                        finish_(None, cparams, state, q)
                         test.greedy_length[r, done + 1] = greedy_walk(q, tables[i], p.starts[0], target)
                     done += 1
             if p.replay and replay > 0:
@@ -176,114 +196,13 @@ def run_stepwise(task: Task, agent: str, params, runs: int, seed: int, replay: i
                 test.greedy[r] = test.greedy_length[r] >= 0
                 k += 1
         out.updates[r] = int(counters[UPDATES])
-    return out
-
-
-def _plan(task: Task):
-    """The task as :func:`latent.tasks.compiled.run_phases` takes it: the phases' protocol
-    (:class:`~latent.tasks.compiled.PhasePlan`), the stacked worlds of every (phase, start) and the
-    test phases' tables (zeros for the other phases)."""
-    from latent.tasks.compiled import PhasePlan, Segments
-
-    n = n_states(task)
-    mags = magnitudes(task)
-    keys = [(i, s) for i, p in enumerate(task.phases) for s in dict.fromkeys(p.starts)]
-    worlds = [segment(task, task.phases[i], mags[i], s) for i, s in keys]
-    segs = Segments(
-        next_state=np.stack([w.next_state for w in worlds]),
-        reward=np.stack([w.reward for w in worlds]),
-        terminal=np.stack([w.terminal for w in worlds]),
-        neighbours=np.stack([w.neighbours for w in worlds]),
-        start=np.array([w.start for w in worlds], dtype=np.int64),
-        goal=np.array([w.goal for w in worlds], dtype=np.int64),
-        optimal_limit=np.array([w.optimal_limit for w in worlds], dtype=np.int64),
-        starts=np.stack([w.starts for w in worlds]),
-    )
-    n_phases = len(task.phases)
-    width = max(len(p.starts) for p in task.phases)
-    plan = PhasePlan(
-        steps=np.full(n_phases, -1, dtype=np.int64),
-        trials=np.zeros(n_phases, dtype=np.int64),
-        trial_steps=np.zeros(n_phases, dtype=np.int64),
-        n_starts=np.zeros(n_phases, dtype=np.int64),
-        starts=np.zeros((n_phases, width), dtype=np.int64),
-        segment=np.zeros((n_phases, width), dtype=np.int64),
-        counted=np.full(n_phases, -1, dtype=np.int64),
-        replay=np.zeros(n_phases, dtype=np.int64),
-        test=np.full(n_phases, -1, dtype=np.int64),
-        target=np.zeros(n_phases, dtype=np.int64),
-        cells=n - len(task.locations),
-        max_repeats=MAX_REPEATS,
-    )
-    tables = np.zeros((n_phases, n, 4), dtype=np.int32)
-    k = 0
-    for i, p in enumerate(task.phases):
-        if p.steps is not None:
-            plan.steps[i] = p.steps
-        else:
-            plan.trials[i] = p.trials
-            plan.trial_steps[i] = p.trial_steps
-        plan.n_starts[i] = len(p.starts)
-        for j, s in enumerate(p.starts):
-            plan.starts[i, j] = s
-            plan.segment[i, j] = keys.index((i, s))
-        if p.counted_at is not None:
-            plan.counted[i] = task.index(p.counted_at)
-        plan.replay[i] = int(p.replay)
-        if p.test is not None:
-            plan.test[i] = k
-            plan.target[i] = task.locations[task.index(p.test)][1]
-            tables[i] = test_table(task, p)
-            k += 1
-    return plan, segs, tables
-
-
-def run_task(
-    task: Task, agent: str, params, runs: int, seed: int, replay: int = 0, workers: int | None = None
-) -> TaskRuns:
-    """``runs`` runs of ``agent`` (a built-in name; ``params`` its validated
-    :class:`~latent.agents.params.AgentParams`) through ``task``, with ``replay`` offline samples
-    after each phase marked ``replay``; the runs over ``workers`` threads (default: every core),
-    the same numbers whatever ``workers`` (per-run streams), and :func:`run_stepwise`'s."""
-    from latent.run.simulate import default_workers
-    from latent.tasks.compiled import run_phases
-
-    family, _, cparams = _checked(task, agent, params, replay)
-    n = n_states(task)
-    plan, segs, tables = _plan(task)
-    out = _empty(task, agent, runs)
-    n_tests = len(out.tests)
-    most = max([t.lengths.shape[1] for t in out.tests], default=0)
-    rows = (
-        np.zeros((runs, n_tests, n, 4)),  # q_before
-        np.zeros((runs, n_tests, most), dtype=np.int64),  # lengths
-        np.full((runs, n_tests, most), -1, dtype=np.int64),  # ends
-        np.full((runs, n_tests, most + 1), -1, dtype=np.int64),  # greedy_length
-    )
-    capacity = task.max_steps() + 1
-
-    def one(r: int) -> None:
-        counters = np.zeros(N_COUNTERS, dtype=np.int64)
-        state = family.allocate(n, cparams)
-        q = np.zeros((n, 4), dtype=np.float64)
-        rngs = run_streams(seed, r)
-        trace = _trace(capacity, 0, n)
-        run_phases(plan, segs, tables, cparams, state, q, trace, *rngs, counters, int(replay), r, rows)
-        out.updates[r] = counters[UPDATES]
 
     workers = min(workers or default_workers(), runs)
-    if workers <= 1 or runs <= 1:
+    if workers <= 1:
         for r in range(runs):
             one(r)
     else:
-        one(0)  # compiles (or loads) run_phases for this family before the threads start
+        one(0)  # compiles (or loads) the family's kernels before the threads start
         with ThreadPoolExecutor(max_workers=workers) as pool:
-            list(pool.map(one, range(1, runs)))
-    for k, t in enumerate(out.tests):
-        trials = t.lengths.shape[1]
-        t.q_before[:] = rows[0][:, k]
-        t.lengths[:] = rows[1][:, k, :trials]
-        t.ends[:] = rows[2][:, k, :trials]
-        t.greedy_length[:] = rows[3][:, k, : trials + 1]
-        t.greedy[:] = t.greedy_length >= 0
+            list(pool.map(one, range(1, runs)))  # list: a run's exception is raised here
     return out

@@ -260,13 +260,14 @@ def _pairs(specs: dict) -> list[tuple[str, str]]:
     return out
 
 
-def simulate(exp) -> dict:
-    """``label -> TaskRuns`` (compiled; imported here so the validate stage loads no numba)."""
+def simulate(exp, workers: int | None = None) -> dict:
+    """``label -> TaskRuns`` (compiled; imported here so the validate stage loads no numba); each
+    curve's runs over ``workers`` threads (default: every core; the same numbers whatever it is)."""
     from latent.tasks.run import run_task
 
     s = exp.settings
     return {
-        label: run_task(s["tasks"][c["group"]], c["agent"], c["params"], s["runs"], s["seed"], c["replay"])
+        label: run_task(s["tasks"][c["group"]], c["agent"], c["params"], s["runs"], s["seed"], c["replay"], workers)
         for label, c in s["agents"].items()
     }
 
