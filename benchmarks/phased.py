@@ -8,7 +8,8 @@ experiment), which must agree between the trees (exit 1 otherwise).
         [--workers-a N] [--workers-b N]
 
 Each measurement is a fresh process of this python with that tree first on sys.path (checked) (numba's cache warmed by a first
-untimed call in the same process); its CPU time (user + sys of the process, every thread) and wall
+untimed call in the same process; an empty results cache of its own, so nothing is loaded from
+it); its CPU time (user + sys of the process, every thread) and wall
 time around ``simulate`` are printed with the load average. ``--workers-a/-b N`` passes
 ``workers=N`` to ``simulate`` (the threads over runs; not passed to a tree whose ``simulate`` has no
 ``workers``, i.e. one that predates them); unset: every core.
@@ -19,8 +20,10 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import shutil
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 CHILD = r"""
@@ -51,15 +54,18 @@ print(json.dumps({"cpu": cpu, "wall": wall, "digest": h.hexdigest()}))
 
 
 def measure(tree: Path, name: str, runs: int, workers: int | None) -> dict:
-    env = dict(os.environ, DVC_NO_ANALYTICS="1")
-    res = subprocess.run(
-        [sys.executable, "-c", CHILD, name, str(runs), str(workers or 0)],
-        cwd=tree,
-        env=env,
-        capture_output=True,
-        text=True,
-        check=True,
-    )
+    env = dict(os.environ, DVC_NO_ANALYTICS="1", LATENT_CACHE_DIR=tempfile.mkdtemp(prefix="latent-phased-bench-"))
+    try:
+        res = subprocess.run(
+            [sys.executable, "-c", CHILD, name, str(runs), str(workers or 0)],
+            cwd=tree,
+            env=env,
+            capture_output=True,
+            text=True,
+            check=True,
+        )
+    finally:
+        shutil.rmtree(env["LATENT_CACHE_DIR"], ignore_errors=True)
     return json.loads(res.stdout.strip().splitlines()[-1])
 
 

@@ -333,3 +333,27 @@ def test_runs_over_threads_equal_runs_one_after_another():
                 x, y = getattr(a, f), getattr(b, f)
                 assert x.dtype == y.dtype and x.shape == y.shape and x.tobytes() == y.tobytes(), (label, f)
         assert len({row.tobytes() for row in one.tests[-1].q_before}) == 5, label  # five different runs
+
+
+def test_phased_runs_come_back_from_the_results_cache_bit_for_bit():
+    """A curve's arrays saved and loaded (the conftest's own empty cache) are the computed ones, with
+    their dtypes; another parameter value is another entry."""
+    from latent.agents.params import AgentParams
+    from latent.tasks.run import cached_run_task
+
+    exp = _exp("russek-detour", runs=2, agents=("Dyna-Q (replay 10)",), groups=False)
+    (c,) = exp.settings["agents"].values()
+    task = exp.settings["tasks"][c["group"]]
+    args = (task, c["agent"], c["params"], 2, 5, c["replay"])
+    first, cached = cached_run_task(*args)
+    again, hit = cached_run_task(*args)
+    assert (cached, hit) == (False, True)
+    assert again.updates.tobytes() == first.updates.tobytes() and again.updates.dtype == first.updates.dtype
+    for a, b in zip(first.tests, again.tests, strict=True):
+        assert (a.phase, a.target) == (b.phase, b.target)
+        for f in ("q_before", "lengths", "ends", "greedy", "greedy_length"):
+            x, y = getattr(a, f), getattr(b, f)
+            assert x.dtype == y.dtype and x.shape == y.shape and x.tobytes() == y.tobytes(), f
+    other = AgentParams.from_mapping(c["agent"], {**c["params"].relevant(c["agent"]), "alpha": 0.25})
+    assert cached_run_task(task, c["agent"], other, 2, 5, c["replay"])[1] is False
+    assert cached_run_task(task, c["agent"], c["params"], 3, 5, c["replay"])[1] is False

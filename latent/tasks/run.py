@@ -206,3 +206,81 @@ def run_task(
         with ThreadPoolExecutor(max_workers=workers) as pool:
             list(pool.map(one, range(1, runs)))  # list: a run's exception is raised here
     return out
+
+
+def task_key(task: Task, agent: str, params, runs: int, seed: int, replay: int) -> str:
+    """The results cache's key of :func:`run_task`'s arrays: SHA-256 of the task (its phases, as
+    data), every world its runs see (the tables, rewards, terminals, neighbours and starts of each
+    (phase, start): the maze's map included), the agent and the parameters it reads, ``runs``,
+    ``seed``, ``replay``, and the code version of this module's import closure (the loop, every
+    agent family, the replay routines, the greedy walk: :func:`latent.storage.cache.code_version`)."""
+    import hashlib
+    from dataclasses import asdict
+
+    from latent.storage.cache import canonical_json, code_version
+
+    worlds = hashlib.sha256()
+    mags = magnitudes(task)
+    for i, p in enumerate(task.phases):
+        for start in dict.fromkeys(p.starts):
+            seg = segment(task, p, mags[i], start)
+            for a in (seg.next_state, seg.reward, seg.terminal, seg.neighbours, seg.starts):
+                worlds.update(a.tobytes())
+    payload = {
+        "kind": "phased",
+        "task": asdict(task),
+        "agent": agent,
+        "params": params.relevant(agent),
+        "runs": runs,
+        "seed": seed,
+        "replay": replay,
+        "worlds_sha256": worlds.hexdigest(),
+        "code": code_version(("latent.tasks.run",)),
+    }
+    return hashlib.sha256(canonical_json(payload).encode()).hexdigest()
+
+
+def cached_run_task(
+    task: Task,
+    agent: str,
+    params,
+    runs: int,
+    seed: int,
+    replay: int = 0,
+    workers: int | None = None,
+    use_cache: bool = True,
+    root=None,
+) -> tuple[TaskRuns, bool]:
+    """:func:`run_task` through the results cache (:func:`task_key`; entries in the sweep points'
+    checksummed format under ``phased/``, :func:`latent.storage.cache.save_point`): the arrays and
+    whether they came from the cache. An entry that cannot be written is a warning, not an error."""
+    import sys
+    import time
+
+    from latent.storage.cache import load_point, save_point
+
+    key = task_key(task, agent, params, runs, seed, replay)
+    hit = load_point(key, root, folder="phased") if use_cache else None
+    if hit is not None:
+        data = hit["data"]
+        out = TaskRuns(agent=agent, runs=runs, updates=data["updates"])
+        tests = [p for p in task.phases if p.test is not None]
+        for k, p in enumerate(tests):
+            f = {name: data[f"{k}_{name}"] for name in _TEST_ARRAYS}
+            out.tests.append(TestRuns(phase=p.name, target=p.test, **f))
+        return out, True
+    t0 = time.perf_counter()
+    out = run_task(task, agent, params, runs, seed, replay, workers)
+    if use_cache:
+        data = {"updates": out.updates}
+        for k, t in enumerate(out.tests):
+            data.update({f"{k}_{name}": getattr(t, name) for name in _TEST_ARRAYS})
+        outcome = {"seconds": time.perf_counter() - t0, "updates": int(out.updates.sum()), "data": data}
+        try:
+            save_point(key, outcome, root, folder="phased")
+        except OSError as exc:
+            print(f"latent: warning: cannot write the results cache ({exc}); continuing without it", file=sys.stderr)
+    return out, False
+
+
+_TEST_ARRAYS = ("q_before", "lengths", "ends", "greedy", "greedy_length")

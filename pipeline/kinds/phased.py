@@ -10,8 +10,10 @@ with ``trial_steps``, ``start`` or ``starts``, ``counted_at``, ``replay`` (true/
 each phase marked ``replay``, default 0), ``runs``, ``seed``.
 
 The runs are simulated here, in the aggregate stage (the simulate stage has no curves to run:
-a phased run is not one :class:`~latent.run.config.RunConfig`), and not cached: the three tasks'
-runs cost seconds (``latent.tasks.run``). Metrics per agent and test phase
+a phased run is not one :class:`~latent.run.config.RunConfig`), each curve's runs over the cores
+and through the results cache (``latent.tasks.run.cached_run_task``: keyed by the task, its worlds,
+the agent's parameters, runs, seed, replay and the code), so an aggregate step rerun for its own
+code or the claims does not simulate again. Metrics per agent and test phase
 (:mod:`latent.analysis.revaluation`): ``at_once``, ``first_trial_steps``, ``first_trial_reached``,
 ``trials_to_recover``, ``recovered``, ``kept`` (95% bootstrap intervals over runs), and beside them the
 paper's criterion (``paper``: the greedy walk on the median values, one yes/no). Curves that
@@ -260,16 +262,20 @@ def _pairs(specs: dict) -> list[tuple[str, str]]:
     return out
 
 
-def simulate(exp, workers: int | None = None) -> dict:
+def simulate(exp, workers: int | None = None, use_cache: bool = True) -> dict:
     """``label -> TaskRuns`` (compiled; imported here so the validate stage loads no numba); each
-    curve's runs over ``workers`` threads (default: every core; the same numbers whatever it is)."""
-    from latent.tasks.run import run_task
+    curve's runs over ``workers`` threads (default: every core; the same numbers whatever it is),
+    through the results cache (:func:`latent.tasks.run.cached_run_task`) unless ``use_cache`` is false."""
+    from latent.tasks.run import cached_run_task
 
     s = exp.settings
-    return {
-        label: run_task(s["tasks"][c["group"]], c["agent"], c["params"], s["runs"], s["seed"], c["replay"], workers)
-        for label, c in s["agents"].items()
-    }
+    out = {}
+    for label, c in s["agents"].items():
+        task = s["tasks"][c["group"]]
+        out[label], _ = cached_run_task(
+            task, c["agent"], c["params"], s["runs"], s["seed"], c["replay"], workers, use_cache=use_cache
+        )
+    return out
 
 
 def _band_rows(est, values, label: str, test: str, measure: str) -> list[dict]:
