@@ -10,8 +10,7 @@ Location: ``$LATENT_CACHE_DIR``, else ``$XDG_CACHE_HOME/latent``, else ``~/.cach
 
 Two kinds of entry share the store, its folder, its code version (:func:`code_version`) and its
 checksums: a run result (:func:`save`, :func:`load`) and a sweep point's per-run measures
-(:func:`save_point`, :func:`load_point`, under ``sweep-points/``; the same format serves a phased
-task's per-run arrays, :func:`latent.tasks.run.cached_run_task`, under ``phased/``).
+(:func:`save_point`, :func:`load_point`, under ``sweep-points/``).
 
 A result entry is one file: a magic line, the SHA-256 of the rest, a JSON header line, then the raw
 arrays (:func:`save`), streamed in and out without a second copy. It is written to a temporary file
@@ -306,14 +305,14 @@ def cached_simulate(
 POINT_MAGIC = b"latent-sweep-point v1\n"
 
 
-def _point_path(key: str, root: Path | None, folder: str = "sweep-points") -> Path:
-    return (root or cache_dir()) / folder / key[:2] / f"{key}.npz"
+def _point_path(key: str, root: Path | None) -> Path:
+    return (root or cache_dir()) / "sweep-points" / key[:2] / f"{key}.npz"
 
 
-def save_point(key: str, outcome: dict, root: Path | None = None, folder: str = "sweep-points") -> None:
+def save_point(key: str, outcome: dict, root: Path | None = None) -> None:
     """Store a point's measures atomically (temporary file, then rename; checksummed like
     :mod:`latent.storage.cache`), so a client killed mid-write leaves no entry."""
-    path = _point_path(key, root, folder)
+    path = _point_path(key, root)
     path.parent.mkdir(parents=True, exist_ok=True)
     buf = io.BytesIO()
     np.savez(
@@ -331,9 +330,9 @@ def save_point(key: str, outcome: dict, root: Path | None = None, folder: str = 
     )
 
 
-def load_point(key: str, root: Path | None = None, folder: str = "sweep-points") -> dict | None:
+def load_point(key: str, root: Path | None = None) -> dict | None:
     """A stored point's measures, or None (a corrupt entry is deleted and recomputed)."""
-    path = _point_path(key, root, folder)
+    path = _point_path(key, root)
     try:
         blob = path.read_bytes()
     except FileNotFoundError:

@@ -251,16 +251,18 @@ def cached_run_task(
     use_cache: bool = True,
     root=None,
 ) -> tuple[TaskRuns, bool]:
-    """:func:`run_task` through the results cache (:func:`task_key`; entries in the sweep points'
-    checksummed format under ``phased/``, :func:`latent.storage.cache.save_point`): the arrays and
-    whether they came from the cache. An entry that cannot be written is a warning, not an error."""
+    """:func:`run_task` through the results cache (:func:`task_key`): the arrays and whether they came
+    from the cache. The entries are the sweep points' (:func:`latent.storage.cache.save_point`: one
+    checksummed file, written atomically), in their folder: a key's payload names its kind
+    (``"kind": "phased"``), so it never equals a point's. An entry that cannot be written is a
+    warning, not an error."""
     import sys
     import time
 
     from latent.storage.cache import load_point, save_point
 
     key = task_key(task, agent, params, runs, seed, replay)
-    hit = load_point(key, root, folder="phased") if use_cache else None
+    hit = load_point(key, root) if use_cache else None
     if hit is not None:
         data = hit["data"]
         out = TaskRuns(agent=agent, runs=runs, updates=data["updates"])
@@ -277,7 +279,7 @@ def cached_run_task(
             data.update({f"{k}_{name}": getattr(t, name) for name in _TEST_ARRAYS})
         outcome = {"seconds": time.perf_counter() - t0, "updates": int(out.updates.sum()), "data": data}
         try:
-            save_point(key, outcome, root, folder="phased")
+            save_point(key, outcome, root)
         except OSError as exc:
             print(f"latent: warning: cannot write the results cache ({exc}); continuing without it", file=sys.stderr)
     return out, False
