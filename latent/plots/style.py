@@ -59,16 +59,19 @@ def write_figure(fig, path: str | Path, atomic_write=None) -> Path:
     if atomic_write is None:
         from latent.storage.atomic import atomic_write
     path = Path(path)
+    fmt = path.suffix.lower()[1:]
     meta = FORMATS[path.suffix.lower()]
-    if path.suffix.lower() != ".svg":
-        atomic_write(path, lambda tmp: fig.savefig(tmp, format=path.suffix.lower()[1:], metadata=meta))
+    if fmt != "svg":
+        with laid_out(fig, fmt):
+            atomic_write(path, lambda tmp: fig.savefig(tmp, format=fmt, metadata=meta))
         return path
 
     def write_svg(tmp) -> None:
         fig.savefig(tmp, format="svg", metadata=meta)
         Path(tmp).write_text(stable_clip_ids(Path(tmp).read_text()))
 
-    atomic_write(path, write_svg)
+    with laid_out(fig, fmt):
+        atomic_write(path, write_svg)
     return path
 
 
@@ -89,3 +92,40 @@ def stable_clip_ids(svg: str) -> str:
     for match in pattern.finditer(svg):
         order.setdefault(match.group(0), f"clip{len(order)}")
     return pattern.sub(lambda m: order[m.group(0)], svg)
+
+
+@contextmanager
+def laid_out(fig, fmt: str) -> Iterator:
+    """``fig`` with its placeholder layout engine off while the block saves it as ``fmt``, and
+    back on after (issue 21).
+
+    ``fig.tight_layout()`` lays the figure out once and leaves a placeholder engine that lays out
+    nothing, yet any engine makes ``savefig`` draw the whole figure once with drawing disabled
+    before the real draw (``FigureCanvasBase.print_figure``, matplotlib 3.11), for nothing here.
+    Without the engine the file is the same bytes (tests/test_plot_bytes.py; every PNG and SVG of
+    figures/ unchanged), drawn once per format instead of twice.
+
+    A constrained layout is left to ``savefig``. Run outside its disabled draw (the same engine, on
+    the same canvas's renderer at the same dpi), it came out different in the last bits and moved
+    two pixels of menezes-tolman-honzik's PNG; measured, not explained: the constrained layout's
+    result already differs from one process to the next on main for that figure's SVG (masked by
+    :func:`stable_clip_ids`), so it depends on something besides the figure (a guess, not checked:
+    kiwisolver's order over its variables' addresses). Nor under settings that change what
+    ``savefig`` lays out (``figure.autolayout`` or ``figure.constrained_layout.use`` on)."""
+    import matplotlib
+    from matplotlib.layout_engine import PlaceHolderLayoutEngine
+
+    engine = fig.get_layout_engine()
+    rc = matplotlib.rcParams
+    if (
+        not isinstance(engine, PlaceHolderLayoutEngine)
+        or rc["figure.autolayout"]
+        or rc["figure.constrained_layout.use"]
+    ):
+        yield
+        return
+    fig.set_layout_engine(None)
+    try:
+        yield
+    finally:
+        fig.set_layout_engine(engine)
