@@ -80,6 +80,14 @@ def _nan_mean(x: np.ndarray) -> np.ndarray:
 
 def _nan_mean_resampled(weights: np.ndarray, x: np.ndarray) -> np.ndarray:
     valid = ~np.isnan(x)
+    if valid.all():
+        # No NaN: the denominator ``weights @ 1`` is each resample's count of runs. The weights are
+        # counts (integers held as floats), whose sums are exact in any order, so the row sum is
+        # the same float as the matrix product, for one pass over the weights instead of a second
+        # product as wide as ``x`` (issue 21: half of a wide band's bootstrap).
+        counts = weights.sum(axis=1)[:, None]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return (weights @ np.where(valid, x, 0.0)) / counts
     with np.errstate(invalid="ignore", divide="ignore"):
         return (weights @ np.where(valid, x, 0.0)) / (weights @ valid.astype(np.float64))
 

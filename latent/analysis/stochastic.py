@@ -32,11 +32,19 @@ def limit_reward_rate(world: World, gamma: float, epsilon: float, slip: float, p
     return reward_rate(world, epsilon_greedy_policy(q_star, epsilon), slip, phase)
 
 
+def optimal_values(world: World, gamma: float, slip: float, phase: int) -> np.ndarray:
+    """(S,) V* = max_a Q*(s, a) of the slippery maze of ``phase`` (value iteration)."""
+    return stochastic_value_iteration(world, gamma, slip, phase).max(axis=1)
+
+
 def value_errors(
-    q_final: np.ndarray, world: World, gamma: float, slip: float, phase: int
+    q_final: np.ndarray, world: World, gamma: float, slip: float, phase: int, v_star: np.ndarray | None = None
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Per run (``q_final`` is runs x S x 4): (max, mean) |V - V*| over :func:`reachable_cells`."""
-    v_star = stochastic_value_iteration(world, gamma, slip, phase).max(axis=1)
+    """Per run (``q_final`` is runs x S x 4): (max, mean) |V - V*| over :func:`reachable_cells`.
+    ``v_star``: :func:`optimal_values` of the same world, gamma, slip and phase when the caller
+    already has it (it is computed here otherwise)."""
+    if v_star is None:
+        v_star = optimal_values(world, gamma, slip, phase)
     cells = reachable_cells(world, phase)
     err = np.abs(q_final.max(axis=2)[:, cells] - v_star[cells])
     return err.max(axis=1), err.mean(axis=1)

@@ -34,7 +34,7 @@ from dataclasses import replace
 import numpy as np
 
 from latent.analysis.measures import adapted, completed_episode_lengths, cumulative, switched
-from latent.analysis.stochastic import limit_reward_rate, value_errors
+from latent.analysis.stochastic import limit_reward_rate, optimal_values, value_errors
 from latent.common.errors import ConfigError
 from latent.world.transitions import world_of
 from pipeline.claims import Targets, claim_lines, fmt
@@ -153,6 +153,14 @@ def aggregate(exp: Experiment, runs, est):
     cap = exp.curves[0].config.max_episode_steps
     rows, agents, limits = [], {}, {}
     probe_of = exp.settings.get("probe_of", {})
+    v_stars: dict[tuple, np.ndarray] = {}  # V* by (gamma, slip, phase): 12 agents share each (issue 21)
+
+    def errors_of(q_final, gamma, slip, at_phase):
+        key = (float(gamma), float(slip), at_phase)
+        if key not in v_stars:
+            v_stars[key] = optimal_values(world, gamma, slip, at_phase)
+        return value_errors(q_final, world, gamma, slip, at_phase, v_star=v_stars[key])
+
     for curve in exp.curves:
         label, cfg = curve.label, curve.config
         if label in probe_of:
@@ -210,7 +218,7 @@ def aggregate(exp: Experiment, runs, est):
                     )
         m["late_reward_rate"] = est.interval(rate, label, "rate")
         m["fraction_of_limit"] = est.interval(rate / limit, label, "fraction")
-        vmax, vmean = value_errors(c.q_final, world, p.gamma, cfg.slip, phase)
+        vmax, vmean = errors_of(c.q_final, p.gamma, cfg.slip, phase)
         m["value_error_max"] = est.interval(vmax, label, "vmax")
         m["value_error_mean"] = est.interval(vmean, label, "vmean")
         per_step = float((c.updates / lengths).mean())
@@ -220,7 +228,7 @@ def aggregate(exp: Experiment, runs, est):
                 continue
             probe = runs[probe_label]
             at_phase = 1 if exp.switch_step and n > exp.switch_step else 0
-            pmax, pmean = value_errors(probe.q_final, world, p.gamma, cfg.slip, at_phase)
+            pmax, pmean = errors_of(probe.q_final, p.gamma, cfg.slip, at_phase)
             m[f"value_error_mean_at_{n}"] = est.interval(pmean, label, f"vmean{n}")
             m[f"value_error_max_at_{n}"] = est.interval(pmax, label, f"vmax{n}")
             errors.append((n, float(probe.updates.mean()), m[f"value_error_mean_at_{n}"]))
