@@ -16,7 +16,7 @@ import json
 from pathlib import Path
 
 from pipeline import kinds
-from pipeline.common import RESULTS, finite, stage_main, write_text
+from pipeline.common import RESULTS, finite, reuse_freed_memory, stage_main, write_text
 from pipeline.estimates import Estimates
 from pipeline.experiments import bootstrap_settings, experiment_from_argv, load_params
 from pipeline.runs import MANIFEST, CurveRunsMap
@@ -31,6 +31,7 @@ def recorded_runs(kind, exp, runs) -> dict[str, list[dict]]:
 
 def run(exp, params: dict) -> list[Path]:
     """The step: the kind's tables and ``metrics.json`` of ``exp``; returns the files written."""
+    reuse_freed_memory()
     resamples, seed = bootstrap_settings(params)
     folder = RESULTS / exp.name
     runs = CurveRunsMap(exp, folder / MANIFEST)

@@ -106,3 +106,32 @@ def finite(x):
     if isinstance(x, float) and not math.isfinite(x):
         return None
     return x
+
+
+AGGREGATE_MMAP_THRESHOLD = 32 << 20  # glibc's largest (its dynamic default's ceiling on 64-bit)
+AGGREGATE_TRIM_THRESHOLD = 64 << 20  # free heap kept for the next temporaries, at most
+
+
+def reuse_freed_memory() -> None:
+    """Let glibc reuse freed blocks below 32 MiB for the next allocation (``mallopt``), for the
+    aggregate step's many same-sized temporaries (the bootstrap's ``(resamples, runs)`` counts).
+
+    The runner asks for every block of 64 KiB or more to be its own mmap, returned on free
+    (:func:`latent.run.simulate._map_large_blocks`, once per process; made here first so a later
+    simulation does not undo this), right for a long run's arrays, but then each temporary of an
+    interval is fresh memory, faulted in page by page: measured (issue 21, 2 shared cores)
+    stochastic-dyna-maze's aggregate after the runner's setting 5.96 s CPU and 875,000 page
+    faults against 3.21-3.41 s and 11,000-14,000 with this one, the same bytes out. Blocks of
+    32 MiB or more (a sweep point's stacked arrays) are still mmaps returned on free. Elsewhere
+    (not glibc) a no-op."""
+    from latent.run.simulate import _map_large_blocks
+
+    _map_large_blocks()
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None)
+        libc.mallopt(ctypes.c_int(-3), ctypes.c_int(AGGREGATE_MMAP_THRESHOLD))  # M_MMAP_THRESHOLD
+        libc.mallopt(ctypes.c_int(-1), ctypes.c_int(AGGREGATE_TRIM_THRESHOLD))  # M_TRIM_THRESHOLD
+    except (OSError, AttributeError):
+        pass

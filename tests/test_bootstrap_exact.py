@@ -8,11 +8,13 @@ resample-count weights of :func:`latent.analysis.stats.resample_counts`.
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from latent.analysis.stats import _nan_mean_resampled, resample_counts
+from latent.analysis.stats import _nan_mean_resampled, _quantiles, resample_counts
 
 
 def _plain(weights: np.ndarray, x: np.ndarray) -> np.ndarray:
@@ -45,3 +47,21 @@ def test_counts_are_exact_row_sums():
     weights = np.array([[3.0, 0.0, 0.0], [1.0, 1.0, 1.0], [0.0, 2.0, 1.0]])
     x = np.array([[1.0], [2.0], [4.0]])
     assert _nan_mean_resampled(weights, x)[:, 0].tolist() == [1.0, 7.0 / 3.0, 8.0 / 3.0]
+
+
+@settings(max_examples=20, deadline=None)
+@given(rows=st.integers(1, 400), columns=st.integers(1, 3), seed=st.integers(0, 2**32 - 1), nan=st.booleans())
+def test_quantiles_are_numpys(rows, columns, seed, nan):
+    """:func:`latent.analysis.stats._quantiles` (one column: the 1-D path) is ``np.quantile`` over
+    axis 0, bit for bit (``np.nanquantile`` with NaN)."""
+    rng = np.random.default_rng(seed)
+    boot = rng.normal(size=(rows, columns)).round(int(rng.integers(0, 4)))  # rounding makes ties
+    if nan:
+        boot[rng.random(boot.shape) < 0.1] = np.nan
+    qs = (0.025, 0.975)
+    with np.errstate(invalid="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # an all-NaN column
+        expected = (np.nanquantile if nan else np.quantile)(boot, qs, axis=0)
+        got = _quantiles(boot, qs, has_nan=nan)
+    assert got.shape == expected.shape
+    assert got.tobytes() == expected.tobytes()

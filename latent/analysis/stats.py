@@ -32,6 +32,8 @@ def _quantiles(boot: np.ndarray, qs: tuple[float, float], has_nan: bool) -> np.n
         with np.errstate(invalid="ignore"):
             return quantile(b, qs, axis=0)
 
+    if boot.shape[1] == 1:  # one column (a scalar's interval): NumPy's 1-D path, 6x faster, same numbers
+        return block(boot[:, 0])[:, None]
     if boot.shape[1] < _PARALLEL_COLUMNS:
         return block(boot)
     with ThreadPoolExecutor(max_workers=2) as pool:
