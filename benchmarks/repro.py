@@ -1,5 +1,6 @@
 """Pipeline speed, printed: a cold ``dvc repro`` (fresh clone, empty results cache, numba's
-compilation cache warmed first) with a per-stage breakdown (start-up and imports, compute, writes;
+compilation cache warmed first for every agent family and the phased tasks' routines, its time printed
+apart) with a per-stage breakdown (start-up and imports, compute, writes;
 what is left of the wall time is DVC's own), a no-op repro, and a one-parameter change (which
 stages re-run).
 
@@ -23,6 +24,7 @@ import time
 from pathlib import Path
 
 import yaml
+from compile import warm_every_family  # benchmarks/compile.py, beside this script
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -80,16 +82,14 @@ def main() -> None:
             "DVC_NO_ANALYTICS": "1",
             "PYTHONPATH": str(clone),
         }
-        warm, _ = run(
-            [
-                sys.executable,
-                "-c",
-                "from latent.run.simulate import RunConfig, warm_up; warm_up(RunConfig('blocking', 'dyna-q', steps=1))",
-            ],
-            clone,
-            env,
+        # numba's cache for every family and the phased tasks' routines (benchmarks/compile.py), in
+        # two processes at once, so that the cold figure below is compute, not compilation.
+        t0 = time.perf_counter()
+        cpus = warm_every_family(env, clone)
+        print(
+            f"numba compile (warming its cache for every family, not counted): {time.perf_counter() - t0:.1f} s wall, "
+            f"{' + '.join(f'{c:.1f}' for c in cpus)} s CPU in {len(cpus)} processes"
         )
-        print(f"numba compile (warming its cache, not counted): {warm:.1f} s")
         times = Path(tmp) / "times.jsonl"
         cold, out = run(["dvc", "repro", "--force", "-P"], clone, {**env, "LATENT_STAGE_TIMES": str(times)})
         print(f"cold dvc repro --force -P: {cold:.1f} s, {len(stages_run(out))} stages run (target < 120 s)")
