@@ -15,7 +15,10 @@ Then, in one process on the warm cache, every built-in agent with every model va
 of each compiled entry point (a family's model variants and agents are run-time flags of its one
 ``Params`` type, so one overload per family is what to expect).
 
-    python benchmarks/compile.py [--rounds R] [--families tabular,prioritized,successor,mbv,tasks]
+    python benchmarks/compile.py [--rounds R] [--families tabular,prioritized,successor,mbv,tasks] [--table-only]
+
+Before/after: ``--tree DIR`` measures another source tree (a ``git archive`` copy of main) with this
+script; run the two one after the other in the same call.
 
 :func:`warm_every_family` is the warm-up ``benchmarks/repro.py`` runs before its cold pipeline.
 """
@@ -97,10 +100,10 @@ print(json.dumps({"runs": runs, "advance": [s[2].instance_class.__module__.split
 """
 
 
-def probe(family: str, cache: Path, env: dict | None = None) -> dict:
-    env = {**os.environ, **(env or {}), "NUMBA_CACHE_DIR": str(cache), "PYTHONPATH": str(ROOT)}
+def probe(family: str, cache: Path, tree: Path = ROOT) -> dict:
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(cache), "PYTHONPATH": str(tree)}
     out = subprocess.run(
-        [sys.executable, "-c", PROBE, family], cwd=ROOT, env=env, capture_output=True, text=True, check=True
+        [sys.executable, "-c", PROBE, family], cwd=tree, env=env, capture_output=True, text=True, check=True
     ).stdout
     return json.loads(out.splitlines()[-1])
 
@@ -143,18 +146,20 @@ def load() -> str:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rounds", type=int, default=1)
+    parser.add_argument("--tree", type=Path, default=ROOT, help="the source tree to measure (default: this one)")
     parser.add_argument("--families", default=",".join(FAMILIES))
+    parser.add_argument("--table-only", action="store_true", help="only the per-family table")
     args = parser.parse_args()
     families = [f for f in args.families.split(",") if f]
-    print(f"numba per family, CPU seconds of a fresh process, {args.rounds} round(s) ({load()})")
+    print(f"numba per family in {args.tree}, CPU seconds of a fresh process, {args.rounds} round(s) ({load()})")
     print(f"{'family':12s} {'compile':>8s} {'of which LLVM':>14s} {'load':>6s} {'import':>7s}  overloads")
     totals = [0.0, 0.0]
     for r in range(args.rounds):
         for family in families:
             with tempfile.TemporaryDirectory() as tmp:
                 cache = Path(tmp) / "numba"
-                cold = probe(family, cache)
-                warm = probe(family, cache)
+                cold = probe(family, cache, args.tree)
+                warm = probe(family, cache, args.tree)
             totals[0] += cold["warm"] / args.rounds
             totals[1] += warm["warm"] / args.rounds
             over = ", ".join(f"{k} {v}" for k, v in cold["overloads"].items())
@@ -163,17 +168,19 @@ def main() -> None:
                 + (f"  (round {r + 1})" if args.rounds > 1 else "")
             )
     print(f"{'sum':12s} {totals[0]:8.2f} {'':14s} {totals[1]:6.2f}  (compile: once per fresh clone; load: per process)")
+    if args.table_only:
+        return
     with tempfile.TemporaryDirectory() as tmp:
-        env = {**os.environ, "NUMBA_CACHE_DIR": str(Path(tmp) / "numba"), "PYTHONPATH": str(ROOT)}
+        env = {**os.environ, "NUMBA_CACHE_DIR": str(Path(tmp) / "numba"), "PYTHONPATH": str(args.tree)}
         t0 = time.perf_counter()
-        cpus = warm_every_family(env, ROOT)
+        cpus = warm_every_family(env, args.tree)
         wall = time.perf_counter() - t0
         print(
             f"every family warmed in {len(cpus)} processes at once: {wall:.1f} s wall, "
             f"{' + '.join(f'{c:.1f}' for c in cpus)} s CPU ({load()})"
         )
         out = subprocess.run(
-            [sys.executable, "-c", SIGNATURES], cwd=ROOT, env=env, capture_output=True, text=True, check=True
+            [sys.executable, "-c", SIGNATURES], cwd=args.tree, env=env, capture_output=True, text=True, check=True
         ).stdout
         sigs = json.loads(out.splitlines()[-1])
         print(

@@ -14,7 +14,11 @@ from latent.common.jit import njit
 from latent.run.loop import act, implements, values
 
 
-@njit(nogil=True, cache=True, inline="always")
+# Not inlined by numba (an IR inline site per call: 28 in the tabular family's loop, 44 in prioritized
+# sweeping's, each a deep copy of the IR to compile): a separate function per argument types, which
+# LLVM inlines at every call (the loop's machine code is the same; no call to it is left). Measured
+# with benchmarks/compile.py: about 15% less compile. No reference counting: it takes no array it keeps.
+@njit(nogil=True, cache=True, _nrt=False)
 def max4(q, s):
     m = q[s, 0]
     for b in range(1, 4):
