@@ -90,14 +90,21 @@ def _grown(trace: Trace, need: int, snapshot_every: int) -> Trace:
     return bigger
 
 
-def run_compiled(config: RunConfig, world: World, run_index: int, snapshot_every: int = 0) -> RunOutput:
-    """Run ``run_index`` of ``config`` (a built-in agent) and return its arrays."""
-    return run_with_state(config, world, run_index, snapshot_every)[0]
+def run_compiled(
+    config: RunConfig, world: World, run_index: int, snapshot_every: int = 0, keep_steps: bool = True
+) -> RunOutput:
+    """Run ``run_index`` of ``config`` (a built-in agent) and return its arrays.
+
+    ``keep_steps=False`` (``simulate``'s totals-only runs, never with snapshots) keeps no per-step
+    arrays: the loop writes none (their five arrays are then empty), the same steps are taken."""
+    return run_with_state(config, world, run_index, snapshot_every, keep_steps)[0]
 
 
-def run_with_state(config: RunConfig, world: World, run_index: int, snapshot_every: int = 0):
+def run_with_state(config: RunConfig, world: World, run_index: int, snapshot_every: int = 0, keep_steps: bool = True):
     """:func:`run_compiled`'s arrays and the family's ``State`` at the end of the run (what the
     agent holds beyond Q: the SR agents' M and w, a model; for oracle tests and figures)."""
+    if not keep_steps and snapshot_every > 0:
+        raise ValueError("keep_steps=False takes no snapshots (snapshot_every must be 0)")
     family = FAMILIES[FAMILY[config.agent]]
     params = family.compiled_params(config.agent, config.params)
     n_states = world.maze.n_states
@@ -110,6 +117,8 @@ def run_with_state(config: RunConfig, world: World, run_index: int, snapshot_eve
     max_steps = config.steps if config.steps is not None else (config.max_steps or DEFAULT_MAX_STEPS)
     max_episodes = config.episodes or 0
     capacity = max_steps if max_episodes <= 0 else min(max_steps, FIRST_CAPACITY)
+    if not keep_steps:
+        capacity = 0  # empty buffers: the loop writes nothing per step (latent.run.loop.advance)
     trace = _trace(capacity, snapshot_every, n_states)
     counters = np.zeros(N_COUNTERS, dtype=np.int64)
     counters[POSITION] = world.maze.start
@@ -131,7 +140,7 @@ def run_with_state(config: RunConfig, world: World, run_index: int, snapshot_eve
         if counters[IN_EPISODE] == 0:  # between episodes: the next one starts where this phase says
             counters[POSITION] = segment.starts[counters[EPISODE] % segment.starts.shape[0]]
         while counters[T] < last_step and not done():
-            limit = min(last_step, trace.states.shape[0])
+            limit = min(last_step, trace.states.shape[0]) if keep_steps else last_step
             if extra is not None:
                 limit = min(limit, (int(counters[T]) // snapshot_every + 1) * snapshot_every)
             protocol = Protocol(
@@ -145,7 +154,7 @@ def run_with_state(config: RunConfig, world: World, run_index: int, snapshot_eve
             advance(segment, protocol, params, state, q, trace, act_rng, plan_rng, slip_rng, counters)
             if extra is not None and counters[N_SNAPS] > len(extras):
                 extras.append(extra(state, int(counters[POSITION])))
-            if counters[T] >= trace.states.shape[0] and counters[T] < max_steps and not done():
+            if keep_steps and counters[T] >= trace.states.shape[0] and counters[T] < max_steps and not done():
                 trace = _grown(trace, int(counters[T]) + 1, snapshot_every)
     finish(params, state, q)
     t, n_snaps = int(counters[T]), int(counters[N_SNAPS])

@@ -139,7 +139,9 @@ def greedy_reaches(q, table, start, goal, limit):
 @njit(nogil=True, cache=True, _nrt=False)
 def advance(segment, protocol, params, state, q, trace, act_rng, plan_rng, slip_rng, counters):
     """Run steps until ``protocol.limit``, ``protocol.max_episodes`` complete episodes or the
-    ``until_optimal`` check; all state lives in the arrays passed in (``counters``: see ``T``...)."""
+    ``until_optimal`` check; all state lives in the arrays passed in (``counters``: see ``T``...).
+    Per-step buffers of length 0 (``Trace.states``) mean a run whose steps are not kept (``totals_only``):
+    nothing is written to them, and ``protocol.limit`` is then not bounded by their length."""
     t = counters[T]
     episode = counters[EPISODE]
     in_episode = counters[IN_EPISODE]
@@ -162,6 +164,7 @@ def advance(segment, protocol, params, state, q, trace, act_rng, plan_rng, slip_
     next_states = trace.next_states
     episodes = trace.episodes
     snapshots = trace.snapshots
+    record = states.shape[0] > 0
     while t < limit and (max_episodes <= 0 or episode < max_episodes) and reached == 0:
         t += 1
         a = act(params, state, q, s, act_rng)
@@ -173,12 +176,13 @@ def advance(segment, protocol, params, state, q, trace, act_rng, plan_rng, slip_
         terminal = is_terminal[s2]
         r = reward[s2] if episode >= reward_from_episode else 0.0
 
-        i = t - 1
-        states[i] = s
-        actions[i] = a
-        rewards[i] = np.int8(r)
-        next_states[i] = s2
-        episodes[i] = episode
+        if record:  # a totals-only run passes empty buffers: nothing per step is kept
+            i = t - 1
+            states[i] = s
+            actions[i] = a
+            rewards[i] = np.int8(r)
+            next_states[i] = s2
+            episodes[i] = episode
 
         updates += learn(params, state, q, s, a, r, s2, terminal, t, plan_rng, segment)
 

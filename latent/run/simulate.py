@@ -72,14 +72,14 @@ def simulate_one(config: RunConfig, run_index: int = 0, snapshot_every: int = 0)
     return SingleRun.of(_run(config, world_for(config), int(run_index), int(snapshot_every)))
 
 
-def _run(config: RunConfig, world: World, run_index: int, snapshot_every: int) -> RunOutput:
+def _run(config: RunConfig, world: World, run_index: int, snapshot_every: int, keep_steps: bool = True) -> RunOutput:
     if is_python_agent(config.agent):
         from latent.run.python_runner import run_python_agent
 
         return run_python_agent(config, run_index, snapshot_every)
     from latent.run.compiled import run_compiled  # numba loads only where something is simulated
 
-    return run_compiled(config, world, run_index, snapshot_every)
+    return run_compiled(config, world, run_index, snapshot_every, keep_steps)
 
 
 def default_workers() -> int:
@@ -109,9 +109,10 @@ def simulate(
         )
     world = world_for(config)
     _map_large_blocks()
+    keep_steps = not (config.totals_only and snapshot_every == 0)  # totals only: the loop writes no steps
 
     def one(r: int) -> RunOutput:
-        out = _run(config, world, r, snapshot_every)
+        out = _run(config, world, r, snapshot_every, keep_steps)
         out.model_next = out.last_tried = out.model_outcomes = out.model_counts = None  # simulate_one's only
         if config.totals_only:  # new empty arrays: a view would keep the run's arrays alive
             for name in ("states", "actions", "rewards", "next_states", "episodes"):

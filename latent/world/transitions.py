@@ -53,7 +53,16 @@ class World:
         return getattr(self.maze, "kind", "maze") == "graph"
 
     def shortest_path_length(self, phase: int = 0) -> int:
-        return int(bfs_distances(self.next_state[phase], self.maze.start)[self.maze.goal])
+        """BFS moves from the start to the goal in ``phase``; computed once per world and phase (every
+        run of an ``until_optimal`` protocol asks for it: 7 ms a run at dyna-maze@16)."""
+        lengths = self._shortest_lengths
+        if phase not in lengths:
+            lengths[phase] = int(bfs_distances(self.next_state[phase], self.maze.start)[self.maze.goal])
+        return lengths[phase]
+
+    @cached_property
+    def _shortest_lengths(self) -> dict[int, int]:
+        return {}
 
     def shortest_path_mask(self, phase: int = 0) -> np.ndarray:
         return shortest_path_cells(self.next_state[phase], self.maze.start, self.maze.goal)
