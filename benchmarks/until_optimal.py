@@ -6,7 +6,7 @@
   episode end, :func:`latent.run.loop.greedy_reaches`: a walk of at most ``limit`` moves);
 - ``check``: the checks' CPU, estimated as ``checks`` x the time of one walk of the full ``limit``
   (on an all-zero Q, which never reaches the goal: the longest a check can take), and its share;
-- ``bfs``: the BFS that sets ``limit``, timed once per phase: what every run paid when the world
+- ``bfs``: the BFS that sets ``limit``, both phases (best of 5): what every run paid when the world
   did not keep it (``World.shortest_path_length`` now computes it once per world and phase);
 - ``steps kept``: one run (run 0) timed with the per-step arrays kept and without (what
   ``totals_only`` now does, ``run_compiled(keep_steps=False)``), the better of ``--rounds``
@@ -22,9 +22,16 @@ from __future__ import annotations
 import argparse
 import os
 import resource
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
+
+HERE = Path(__file__).resolve().parent
+sys.path[:] = [str(HERE.parent)] + [
+    p for p in sys.path if Path(p or ".").resolve() != HERE
+]  # benchmarks/pipeline.py is not the package
 
 
 def cpu() -> float:
@@ -68,14 +75,17 @@ def main() -> None:
             table, goal = world.next_state[0], int(world.maze.goal)
             zero = np.zeros((world.maze.n_states, 4))
             walks(zero, table, world.start, goal, limit, 1)
-            n = 2000
-            t0 = time.perf_counter()
+            n = 20000
+            t0 = time.process_time()  # CPU, not wall: on a loaded machine wall counts the waits
             walks(zero, table, world.start, goal, limit, n)
-            per_check = (time.perf_counter() - t0) / n
-            t0 = time.perf_counter()
-            for phase in (0, 1):
-                bfs_distances(world.next_state[phase], world.start)
-            bfs = time.perf_counter() - t0
+            per_check = (time.process_time() - t0) / n
+            times = []
+            for _ in range(5):  # the best of 5: the machine is shared
+                t0 = time.process_time()
+                for phase in (0, 1):
+                    bfs_distances(world.next_state[phase], world.start)
+                times.append(time.process_time() - t0)
+            bfs = min(times)
             checks = int(res.n_episodes.sum())
             kept, bare = [], []
             for _ in range(args.rounds):
