@@ -1,6 +1,6 @@
 # Two commands do all the set-up on a fresh machine with Python >= 3.11:
-#   make repro   builds .venv if missing, then rebuilds every figure (dvc repro --all-pipelines: dvc.yaml
-#                and record/dvc.yaml)
+#   make repro   builds .venv if missing, then rebuilds every figure (dvc repro --all-pipelines: dvc.yaml,
+#                chains/<kind>/dvc.yaml and record/dvc.yaml)
 #   make test    builds .venv if missing, then runs the whole test suite
 #   make screenshots   docs/viewer/<experiment>.png from recordings/ (after make repro; needs chromium)
 PYTHON ?= python3

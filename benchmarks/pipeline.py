@@ -106,6 +106,14 @@ class Clone:
 
     def seven_targets(self) -> list[str]:
         """The stages that give the seven experiments' runs, tables, figures and recordings."""
+        if (self.path / "chains").is_dir():  # this design: each kind's chain stage in chains/<kind>/dvc.yaml
+            return [
+                f"{f.parent.relative_to(self.path).as_posix()}/dvc.yaml:{name}@{e}"
+                for f in sorted((self.path / "chains").glob("*/dvc.yaml"))
+                for name, s in yaml.safe_load(f.read_text())["stages"].items()
+                for e in s["foreach"]
+                if e in SEVEN
+            ]
         stages = yaml.safe_load((self.path / "dvc.yaml").read_text())["stages"]
         if "chain-steps" in stages:  # this design: one stage per experiment, recordings included
             return [f"{name}@{e}" for name, s in stages.items() if "foreach" in s for e in s["foreach"] if e in SEVEN]
@@ -158,16 +166,15 @@ def lock_sizes(c: Clone) -> str:
 
 
 def noop(c: Clone, env: dict) -> None:
-    stages = sum(
-        len(s.get("foreach", [0])) for s in yaml.safe_load((c.path / "dvc.yaml").read_text())["stages"].values()
-    )
+    files = [c.path / "dvc.yaml", *sorted(c.path.glob("chains/*/dvc.yaml"))]  # record/dvc.yaml not counted
+    stages = sum(len(s.get("foreach", [0])) for f in files for s in yaml.safe_load(f.read_text())["stages"].values())
     noops = [c.dvc("repro", "--all-pipelines", env=env) for _ in range(3)]
     walls = sorted(w for w, _, _ in noops)
     print(
         f"   no-op dvc repro --all-pipelines: median {statistics.median(walls):.2f} s wall "
         f"(runs {', '.join(f'{w:.2f}' for w in walls)}), {statistics.median(c for _, c, _ in noops):.2f} s CPU, "
         f"stages run: {', '.join(ran(noops[-1][2])) or 'none'} ({load()}; target < 3 s); "
-        f"dvc.yaml: {stages} stages; {lock_sizes(c)}"
+        f"dvc.yaml and chains/: {stages} stages; {lock_sizes(c)}"
     )
 
 

@@ -275,10 +275,16 @@ def test_editing_a_figure_constant_marks_the_plot_stages_changed(tmp_path: Path)
     assert '"Dyna-Q": "tab:orange"' in text
     figures.write_text(text.replace('"Dyna-Q": "tab:orange"', '"Dyna-Q": "tab:purple"'))
     after = changed_code_deps()
-    chains = [s for s in yaml.safe_load((clone / "dvc.lock").read_text())["stages"] if s.startswith("chain-")]
-    assert chains, "dvc.lock has no chain stages"
+    # each kind's chain stage is in chains/<kind>/dvc.yaml, with its lock beside it (pipeline/dag.py)
+    chains = [
+        f"{lock.parent.relative_to(clone).as_posix()}/dvc.yaml:{s}"
+        for lock in sorted((clone / "chains").glob("*/dvc.lock"))
+        for s in yaml.safe_load(lock.read_text())["stages"]
+    ]
+    assert chains, "chains/*/dvc.lock hold no chain stages"
+    assert not [s for s in yaml.safe_load((clone / "dvc.lock").read_text())["stages"] if s.startswith("chain-")]
     for stage in chains:  # every chain draws: its plot step's fingerprint changed (and it runs again)
-        kind = stage.split("@")[0].removeprefix("chain-")
+        kind = stage.split(":")[1].split("@")[0].removeprefix("chain-")
         assert f"results/code/plot-{kind}.txt" in (after.get(stage) or []), (stage, after.get(stage))
         assert not before.get(stage), (stage, before.get(stage))
     # a stage whose code does not include the figures is not touched

@@ -83,7 +83,7 @@ def test_a_new_kind_is_one_module_and_params(tmp_path: Path):
         return proc
 
     run("-m", "pipeline.dag")
-    stages = yaml.safe_load((project / "dvc.yaml").read_text())["stages"]
+    stages = yaml.safe_load((project / "chains/final-reward/dvc.yaml").read_text())["stages"]
     assert "chain-final-reward" in stages  # one stage per experiment: its steps in one process
     deps = stages["chain-final-reward"]["do"]["deps"]
     assert "results/code/plot-final-reward.txt" in deps

@@ -11,6 +11,7 @@ import contextlib
 import io
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -381,11 +382,13 @@ def test_a_bad_params_value_leaves_every_output_in_place_under_dvc_repro(tmp_pat
     (clone / "params.yaml").write_text(yaml.safe_dump(PARAMS))
     (clone / "claims.yaml").write_text("{}\n")  # the real claims name experiments this params.yaml has not
     (clone / "dvc.lock").unlink(missing_ok=True)
+    shutil.rmtree(clone / "chains", ignore_errors=True)  # the real experiments' kinds
     for rel, text in render_files(PARAMS).items():  # what `python -m pipeline.dag` writes
+        (clone / rel).parent.mkdir(parents=True, exist_ok=True)
         (clone / rel).write_text(text)
         (clone / rel).with_name("dvc.lock").unlink(missing_ok=True)
-    stages = yaml.safe_load((clone / "dvc.yaml").read_text())["stages"]
-    simulate = next(f"{name}@t-steps" for name in stages if name.startswith("chain-"))
+    stages = yaml.safe_load((clone / "chains/steps/dvc.yaml").read_text())["stages"]
+    simulate = next(f"chains/steps/dvc.yaml:{name}@t-steps" for name in stages if name.startswith("chain-"))
     first = run(bin_dir + "/dvc", "repro", simulate)  # code, validate and the chain: enough outputs
     assert first.returncode == 0, first.stderr[-3000:]
     outs = {p: p.read_bytes() for p in (clone / "results").rglob("*") if p.is_file()}
