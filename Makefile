@@ -11,14 +11,15 @@ export DVC_NO_ANALYTICS := 1
 .PHONY: repro test bench screenshots
 
 # The install: uv, itself installed from the registry into the venv by pip, installs pyproject.toml's
-# dependencies at constraints.txt's versions (the ones pip resolves) in about a sixth of pip's time
+# dependencies at constraints.txt's versions (the ones pip resolves) in about a sixth of the CPU time pip takes
 # (note-dvcown: a cold install, empty caches); if uv cannot be had or fails, pip does the same install.
 UV ?= uv
 $(VENV)/.installed: pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
 	( $(BIN)/python -m pip install --quiet --disable-pip-version-check '$(UV)' \
 	  && $(BIN)/uv pip install --quiet --python $(BIN)/python -c constraints.txt -e '.[test]' ) \
-	  || $(BIN)/python -m pip install --quiet --disable-pip-version-check -c constraints.txt -e '.[test]'
+	  || { echo "uv could not be installed or failed: installing with pip"; \
+	       $(BIN)/python -m pip install --quiet --disable-pip-version-check -c constraints.txt -e '.[test]'; }
 	touch $@
 
 repro: $(VENV)/.installed
