@@ -1,6 +1,6 @@
 # Two commands do all the set-up on a fresh machine with Python >= 3.11:
-#   make repro   builds .venv if missing, then rebuilds every figure (dvc repro --all-pipelines: dvc.yaml
-#                and record/dvc.yaml)
+#   make repro   builds .venv if missing, then rebuilds every figure (dvc repro --all-pipelines: dvc.yaml,
+#                chains/<kind>/dvc.yaml and record/dvc.yaml)
 #   make test    builds .venv if missing, then runs the whole test suite
 #   make screenshots   docs/viewer/<experiment>.png from recordings/ (after make repro; needs chromium)
 PYTHON ?= python3
@@ -10,9 +10,16 @@ export DVC_NO_ANALYTICS := 1
 
 .PHONY: repro test bench screenshots
 
-$(VENV)/.installed: pyproject.toml
+# The install: uv, itself installed from the registry into the venv by pip, installs pyproject.toml's
+# dependencies at constraints.txt's versions (the ones pip resolves) in about a sixth of the CPU time pip takes
+# (note-dvcown: a cold install, empty caches); if uv cannot be had or fails, pip does the same install.
+UV ?= uv
+$(VENV)/.installed: pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e '.[test]'
+	( $(BIN)/python -m pip install --quiet --disable-pip-version-check '$(UV)' \
+	  && $(BIN)/uv pip install --quiet --python $(BIN)/python -c constraints.txt -e '.[test]' ) \
+	  || { echo "uv could not be installed or failed: installing with pip"; \
+	       $(BIN)/python -m pip install --quiet --disable-pip-version-check -c constraints.txt -e '.[test]'; }
 	touch $@
 
 repro: $(VENV)/.installed
