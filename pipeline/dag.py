@@ -263,12 +263,21 @@ def _dump(header: str, stages: dict) -> str:
 def render(params: dict) -> str:
     """dvc.yaml: ``code``, ``validate`` and ``report``; the chains are in ``chains/<kind>/dvc.yaml``
     and ``record`` in ``record/dvc.yaml`` (:func:`render_files`)."""
-    return _dump(HEADER, {k: v for k, v in stages(params).items() if k != "record" and not k.startswith("chain-")})
+    return _dump(HEADER, {k: v for k, v in stages(params).items() if file_of(k) == Path(DVC_FILE.name)})
 
 
 def chain_file(kind: str) -> Path:
     """The pipeline file of a kind's chain stage (its lock file is beside it)."""
     return CHAINS / kind / "dvc.yaml"
+
+
+def file_of(stage: str) -> Path:
+    """The pipeline file that holds the stage named ``stage`` (:func:`render_files`)."""
+    if stage == "record":
+        return RECORD_FILE
+    if stage.startswith("chain-"):
+        return chain_file(stage.removeprefix("chain-"))
+    return Path(DVC_FILE.name)
 
 
 def render_files(params: dict) -> dict[Path, str]:
@@ -285,10 +294,9 @@ def render_files(params: dict) -> dict[Path, str]:
     everything = stages(params)
     files = {Path(DVC_FILE.name): render(params)}
     for name, stage in everything.items():
-        if name.startswith("chain-"):
-            kind = name.removeprefix("chain-")
+        if file_of(name).parent.parent == CHAINS:
             do = {"wdir": "../..", **stage["do"]}
-            files[chain_file(kind)] = _dump(CHAIN_HEADER, {name: {"foreach": stage["foreach"], "do": do}})
+            files[file_of(name)] = _dump(CHAIN_HEADER, {name: {"foreach": stage["foreach"], "do": do}})
     if "record" in everything:
         files[RECORD_FILE] = _dump(RECORD_HEADER, {"record": {"wdir": "..", **everything["record"]}})
     return files
@@ -316,8 +324,9 @@ def stage_names(params: dict) -> dict[Path, set[str]]:
     for name, stage in stages(params).items():
         if name == "record":
             continue
-        file = chain_file(name.removeprefix("chain-")) if name.startswith("chain-") else Path(DVC_FILE.name)
-        out.setdefault(file, set()).update({f"{name}@{i}" for i in stage["foreach"]} if "foreach" in stage else {name})
+        out.setdefault(file_of(name), set()).update(
+            {f"{name}@{i}" for i in stage["foreach"]} if "foreach" in stage else {name}
+        )
     return out
 
 
